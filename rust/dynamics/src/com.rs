@@ -1,0 +1,56 @@
+//! Centre of mass, its Jacobian, and the centroidal momentum matrix `A_g`
+//! (Orin & Goswami): `h_G = A_g v`, linear momentum and angular momentum about
+//! the CoM, in world axes.
+
+use nalgebra::{DMatrix, Vector3};
+
+use crate::crba::{composite_inertias, own_dofs};
+use crate::data::Data;
+use crate::error::Result;
+use crate::kinematics::{check_configuration, placements};
+use crate::model::Model;
+
+/// Centre of mass in world axes into `data.com`.
+pub fn com(model: &Model, data: &mut Data, q: &[f64]) -> Result<Vector3<f64>> {
+    check_configuration(model, q)?;
+    placements(model, data, q);
+    let (mut m, mut h) = (0.0, Vector3::zeros());
+    for i in 0..model.nbodies() {
+        m += data.oinertia[i].mass;
+        h += data.oinertia[i].h;
+    }
+    data.com = h / m;
+    Ok(data.com)
+}
+
+/// CoM Jacobian (3 x nv, world axes) and the centroidal momentum matrix,
+/// into `data.com_jacobian` and `data.ag`. Column `d` of body `i`'s joint is
+/// the subtree momentum `Ic_i S_d`: its linear part over the total mass is
+/// the CoM velocity per unit rate; moved to the CoM it is the column of `A_g`.
+pub fn com_jacobian_and_centroidal(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+    check_configuration(model, q)?;
+    placements(model, data, q);
+    composite_inertias(model, data);
+    let total = data.oycrb[0];
+    let c = total.com();
+    data.com = c;
+    for i in 0..model.nbodies() {
+        let yc = data.oycrb[i];
+        for d in own_dofs(model, i) {
+            let f = yc.mul_motion(&data.jcol[d]);
+            let n_g = f.ang - c.cross(&f.lin);
+            for r in 0..3 {
+                data.com_jacobian[(r, d)] = f.lin[r] / total.mass;
+                data.ag[(r, d)] = f.lin[r];
+                data.ag[(3 + r, d)] = n_g[r];
+            }
+        }
+    }
+    Ok(())
+}
+
+/// CoM Jacobian only (see [`com_jacobian_and_centroidal`]).
+pub fn com_jacobian<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
+    com_jacobian_and_centroidal(model, data, q)?;
+    Ok(&data.com_jacobian)
+}
