@@ -1,0 +1,9 @@
+"""contactgym: a humanoid learns when and where to make contact.
+
+The Rust core (``contactgym._core``) simulates the robot and runs a
+strict-priority whole-body controller; this package exposes it to Python.
+"""
+
+from contactgym._core import Model, __version__
+
+__all__ = ["Model", "__version__"]

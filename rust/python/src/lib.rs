@@ -1,0 +1,17 @@
+//! Python bindings of contactgym (module `contactgym._core`). Bindings only:
+//! every computation lives in the Rust crates; this crate converts arrays and
+//! maps typed errors to Python exceptions (`ValueError` for bad input,
+//! `RuntimeError` for numerical failures). No panic crosses the FFI.
+
+use pyo3::prelude::*;
+
+mod convert;
+mod errors;
+mod model;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    model::register(m)?;
+    Ok(())
+}
