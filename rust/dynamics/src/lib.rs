@@ -22,6 +22,7 @@ pub mod rnea;
 pub mod crba;
 pub mod aba;
 pub mod com;
+pub mod gauss;
 mod check;
 
 pub use data::Data;

@@ -1,0 +1,151 @@
+//! Explicit conversions between the paper's coordinates `(x, xdot, xddot)` and
+//! Pinocchio's tangent space `(q, v, a)`.
+//!
+//! Positions: `q = (x0, quat_xyzw(rho(theta)), qhat)`. Velocities:
+//! `v_lin = R0^T x0dot`, `omega = J_omega^base thetadot` (eq. (2), (13)),
+//! joint rates unchanged. Backwards, `thetadot` solves the square system
+//! `[J_omega^base; G] thetadot = [omega; 0]`: the rate that produces `omega`
+//! while staying tangent to the chart's constraint manifold (for roll-pitch-yaw,
+//! `G` is empty and the system is singular at gimbal lock). Accelerations follow
+//! by differentiating: `a_lin = Rdot0^T x0dot + R0^T x0ddot`,
+//! `omegadot = Jdot_omega^base thetadot + J_omega^base thetaddot`, with
+//! `thetaddot` from `[J_omega^base; G] thetaddot = [omegadot - Jdot thetadot; -gamma]`.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+use super::chart::{j_omega_column, j_omega_column_dot, MAX_D};
+use super::GaussModel;
+use crate::check;
+use crate::error::{DynamicsError, Result};
+use crate::kinematics::{base_placement, check_configuration};
+
+/// Base orientation terms of one chart at `(theta, thetadot)`.
+struct BaseTerms {
+    r0: Matrix3<f64>,
+    r0_dot: Matrix3<f64>,
+    /// `J_omega^base` and its time derivative (3 x d).
+    jb: DMatrix<f64>,
+    jb_dot: DMatrix<f64>,
+    g: DMatrix<f64>,
+    gamma: DVector<f64>,
+}
+
+impl GaussModel {
+    fn base_terms(&self, th: &[f64], thd: &[f64]) -> BaseTerms {
+        let (d, c) = (self.dim(), self.n_constraints());
+        let r0 = self.chart.rho(th);
+        let (mut dr, mut drd) = ([Matrix3::zeros(); MAX_D], [Matrix3::zeros(); MAX_D]);
+        self.chart.d_rho(th, &mut dr);
+        self.chart.d_rho_dot(th, thd, &mut drd);
+        let r0_dot = (0..d).fold(Matrix3::zeros(), |acc, i| acc + dr[i] * thd[i]);
+        let (mut jb, mut jb_dot) = (DMatrix::zeros(3, d), DMatrix::zeros(3, d));
+        for i in 0..d {
+            let jg = j_omega_column(&r0, &dr[i]);
+            let jg_dot = j_omega_column_dot(&r0, &r0_dot, &dr[i], &drd[i]);
+            jb.column_mut(i).copy_from(&r0.tr_mul(&jg));
+            jb_dot.column_mut(i).copy_from(&(r0_dot.tr_mul(&jg) + r0.tr_mul(&jg_dot)));
+        }
+        let (mut g, mut gamma) = (DMatrix::zeros(c, d), DVector::zeros(c));
+        self.chart.constraint_jacobian(th, thd, &mut g, &mut gamma);
+        BaseTerms { r0, r0_dot, jb, jb_dot, g, gamma }
+    }
+
+    /// Solves `[J_omega^base; G] y = [top; bottom]` for the chart rates.
+    fn solve_rates(&self, t: &BaseTerms, top: &Vector3<f64>, bottom: &DVector<f64>) -> Result<DVector<f64>> {
+        let (d, c) = (self.dim(), self.n_constraints());
+        let mut a = DMatrix::zeros(d, d);
+        a.view_mut((0, 0), (3, d)).copy_from(&t.jb);
+        a.view_mut((3, 0), (c, d)).copy_from(&t.g);
+        let mut rhs = DVector::zeros(d);
+        rhs.rows_mut(0, 3).copy_from(top);
+        rhs.rows_mut(3, c).copy_from(bottom);
+        super::solve::lu_solve_in_place(&mut a, &mut rhs).map_err(|_| {
+            DynamicsError::Numerical(format!(
+                "the {} chart cannot represent this angular velocity (singular J_omega{})",
+                self.chart.name(),
+                if self.chart == super::Chart::Rpy { ": gimbal lock at pitch = +-pi/2" } else { "" }
+            ))
+        })?;
+        Ok(rhs)
+    }
+
+    /// `(x, xdot) -> (q, v)`.
+    pub fn to_tangent(&self, x: &[f64], xdot: &[f64]) -> Result<(DVector<f64>, DVector<f64>)> {
+        self.check_x("x", x)?;
+        self.check_x("xdot", xdot)?;
+        let d = self.dim();
+        let t = self.base_terms(&x[3..3 + d], &xdot[3..3 + d]);
+        let (nq, nv) = (self.model.nq, self.model.nv);
+        let mut q = DVector::zeros(nq);
+        let mut v = DVector::zeros(nv);
+        q.rows_mut(0, 3).copy_from_slice(&x[0..3]);
+        let quat = crate::spatial::rot_to_quat(&t.r0);
+        q.rows_mut(3, 4).copy_from_slice(&quat);
+        q.rows_mut(7, nq - 7).copy_from_slice(&x[3 + d..]);
+        let vlin = t.r0.tr_mul(&Vector3::new(xdot[0], xdot[1], xdot[2]));
+        let omega = &t.jb * DVector::from_column_slice(&xdot[3..3 + d]);
+        v.rows_mut(0, 3).copy_from(&vlin);
+        v.rows_mut(3, 3).copy_from(&omega);
+        v.rows_mut(6, nv - 6).copy_from_slice(&xdot[3 + d..]);
+        Ok((q, v))
+    }
+
+    /// `(q, v) -> (x, xdot)`. The quaternion chart takes the scalar-first unit
+    /// quaternion with a non-negative scalar part.
+    pub fn from_tangent(&self, q: &[f64], v: &[f64]) -> Result<(DVector<f64>, DVector<f64>)> {
+        check_configuration(&self.model, q)?;
+        check::vector("v", v, self.model.nv)?;
+        let d = self.dim();
+        let r0 = base_placement(&self.model, q).rot;
+        let mut x = DVector::zeros(self.nx);
+        x.rows_mut(0, 3).copy_from_slice(&q[0..3]);
+        self.chart.from_rotation(&r0, &mut x.as_mut_slice()[3..3 + d]);
+        x.rows_mut(3 + d, self.nx - 3 - d).copy_from_slice(&q[7..]);
+        let zeros = vec![0.0; d];
+        let t = self.base_terms(&x.as_slice()[3..3 + d], &zeros);
+        let thd = self.solve_rates(&t, &Vector3::new(v[3], v[4], v[5]), &DVector::zeros(self.n_constraints()))?;
+        let mut xd = DVector::zeros(self.nx);
+        xd.rows_mut(0, 3).copy_from(&(r0 * Vector3::new(v[0], v[1], v[2])));
+        xd.rows_mut(3, d).copy_from(&thd);
+        xd.rows_mut(3 + d, self.nx - 3 - d).copy_from_slice(&v[6..]);
+        Ok((x, xd))
+    }
+
+    /// `xddot -> a` at `(x, xdot)`.
+    pub fn acceleration_to_tangent(&self, x: &[f64], xdot: &[f64], xddot: &[f64]) -> Result<DVector<f64>> {
+        self.check_x("x", x)?;
+        self.check_x("xdot", xdot)?;
+        self.check_x("xddot", xddot)?;
+        let d = self.dim();
+        let t = self.base_terms(&x[3..3 + d], &xdot[3..3 + d]);
+        let x0d = Vector3::new(xdot[0], xdot[1], xdot[2]);
+        let x0dd = Vector3::new(xddot[0], xddot[1], xddot[2]);
+        let thd = DVector::from_column_slice(&xdot[3..3 + d]);
+        let thdd = DVector::from_column_slice(&xddot[3..3 + d]);
+        let mut a = DVector::zeros(self.model.nv);
+        a.rows_mut(0, 3).copy_from(&(t.r0_dot.tr_mul(&x0d) + t.r0.tr_mul(&x0dd)));
+        a.rows_mut(3, 3).copy_from(&(&t.jb_dot * &thd + &t.jb * &thdd));
+        a.rows_mut(6, self.model.nv - 6).copy_from_slice(&xddot[3 + d..]);
+        Ok(a)
+    }
+
+    /// `a -> xddot` at `(x, xdot)`; `xdot` must be tangent to the chart constraint.
+    pub fn acceleration_from_tangent(&self, x: &[f64], xdot: &[f64], a: &[f64]) -> Result<DVector<f64>> {
+        self.check_x("x", x)?;
+        self.check_x("xdot", xdot)?;
+        check::vector("a", a, self.model.nv)?;
+        let d = self.dim();
+        let t = self.base_terms(&x[3..3 + d], &xdot[3..3 + d]);
+        let x0d = Vector3::new(xdot[0], xdot[1], xdot[2]);
+        let thd = DVector::from_column_slice(&xdot[3..3 + d]);
+        let alin = Vector3::new(a[0], a[1], a[2]);
+        let wdot = Vector3::new(a[3], a[4], a[5]);
+        let top: Vector3<f64> = wdot - &t.jb_dot * &thd;
+        let thdd = self.solve_rates(&t, &top, &(-&t.gamma))?;
+        let mut xdd = DVector::zeros(self.nx);
+        xdd.rows_mut(0, 3).copy_from(&(t.r0 * (alin - t.r0_dot.tr_mul(&x0d))));
+        xdd.rows_mut(3, d).copy_from(&thdd);
+        xdd.rows_mut(3 + d, self.nx - 3 - d).copy_from_slice(&a[6..]);
+        Ok(xdd)
+    }
+}
