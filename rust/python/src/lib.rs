@@ -5,13 +5,17 @@
 
 use pyo3::prelude::*;
 
+mod bench;
 mod convert;
 mod errors;
+mod gauss;
 mod model;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     model::register(m)?;
+    gauss::register(m)?;
+    bench::register(m)?;
     Ok(())
 }

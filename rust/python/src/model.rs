@@ -288,6 +288,12 @@ impl PyModel {
         Ok(motion6(py, &m))
     }
 
+    /// The Gauss-principle model of seed 000 on the chart ``"rpy"``,
+    /// ``"quaternion"`` or ``"matrix"``.
+    fn gauss(&self, parameterization: &str) -> PyResult<crate::gauss::PyGaussModel> {
+        crate::gauss::PyGaussModel::new(self.model.clone(), parameterization)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Model(name={:?}, nq={}, nv={}, bodies={}, mass={:.3} kg, floating_base={})",

@@ -21,6 +21,15 @@
 //! eq. (35). For the rotation matrix, `c = 6` and `lambda` is a 6-vector, one entry
 //! per distinct entry of the symmetric `R^T R - 1`.
 //!
+//! What `lambda` turns out to be. `M` of eq. (25) is singular: every body
+//! Jacobian annihilates the kernel `n` of `J_omega` (a chart direction that does
+//! not rotate the base), so `M n = 0`, `N^T n = 0` and `J^T f . n = 0`.
+//! Projecting eq. (32) on `n` then gives `(G n) lambda = 0`, and `G n != 0`
+//! because `J_omega` is injective on the constraint's tangent space. So the
+//! multiplier is zero for every state and force, and the constraint only
+//! selects the component of `thetaddot` along `n`. The saddle-point solve still
+//! computes `lambda`, and the tests check that the closed form (33) agrees.
+//!
 //! Note on the paper's typesetting: eq. (33) premultiplies by `q^T`, meaning
 //! `(S^T S q)^T`, and its sign of the `u` term is a misprint; (34) likewise
 //! means `S^T S q (S^T S q)^T`. The code follows the derivation, not the typo.
