@@ -1,0 +1,341 @@
+//! The native backend: hierarchical active search (Alg. 1, Appendix B of Saab
+//! et al.) over the eHQP of [`crate::hcod`], warm-started from the previous
+//! solve's active set.
+//!
+//! Each iteration solves the eHQP of the current active set. A *primal* step
+//! moves toward its solution and stops at the first inactive row it would
+//! violate, which joins the active set (Alg. 1, line 7). At a full step the
+//! *dual* test runs level by level: at level k, an active inequality of level k
+//! whose residual has the wrong sign, or an active inequality of a level above
+//! that is still free (zero slack) and whose Lagrange multiplier for level k has
+//! the wrong sign, leaves the active set (Alg. 1, line 11). A row whose
+//! residual or multiplier is nonzero with the right sign is locked: every lower
+//! level must keep it, as in the cascade (10). The final least-norm
+//! regularization is a last level `min |x|^2`.
+
+use nalgebra::DVector;
+
+use crate::hcod::Hcod;
+use crate::problem::Hierarchy;
+use crate::solution::{Activity, Options, Solution, Status};
+use crate::HqpError;
+
+/// The native hierarchical solver. It keeps a workspace for the shape of the
+/// last hierarchy it solved (reallocated only when the shape changes) and that
+/// solve's active set as the next warm start.
+pub struct ActiveSetSolver {
+    options: Options,
+    ws: Option<Workspace>,
+}
+
+struct Workspace {
+    rows: Vec<usize>,
+    offset: Vec<usize>,
+    state: Vec<Activity>,
+    locked: Vec<bool>,
+    warm: bool,
+    hcod: Hcod,
+    x: DVector<f64>,
+    xs: DVector<f64>,
+    d: DVector<f64>,
+    ax: DVector<f64>,
+    ad: DVector<f64>,
+    rownorm: Vec<f64>,
+    solution: Solution,
+}
+
+impl ActiveSetSolver {
+    pub fn new(options: Options) -> Self {
+        Self { options, ws: None }
+    }
+
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    /// Forgets the warm start: the next solve starts from the equalities only.
+    pub fn reset(&mut self) {
+        if let Some(ws) = &mut self.ws {
+            ws.warm = false;
+        }
+    }
+
+    /// Solves `h`, warm-started from the previous solve if it had the same
+    /// shape and ended optimal. Allocates only when the shape is new.
+    pub fn solve(&mut self, h: &Hierarchy) -> Result<&Solution, HqpError> {
+        h.validate()?;
+        self.options.validate(h.levels.len())?;
+        let fits = self.ws.as_ref().is_some_and(|ws| h.same_shape(ws.x.len(), &ws.rows));
+        if !fits {
+            self.ws = Some(Workspace::new(h));
+        }
+        let ws = self.ws.as_mut().expect("workspace was just set");
+        ws.run(h, &self.options);
+        Ok(&ws.solution)
+    }
+}
+
+/// Sign test of a multiplier or residual `v` of a row held at `side`:
+/// `Some(true)` wrong sign (by more than `tol`), `Some(false)` right sign and
+/// nonzero, `None` zero within `tol`.
+fn sign_test(side: Activity, v: f64, tol: f64) -> Option<bool> {
+    let v = if side == Activity::Lower { -v } else { v };
+    if v < -tol {
+        Some(true)
+    } else if v > tol {
+        Some(false)
+    } else {
+        None
+    }
+}
+
+impl Workspace {
+    fn new(h: &Hierarchy) -> Self {
+        let rows: Vec<usize> = h.rows().collect();
+        let m: usize = rows.iter().sum();
+        let mut offset = Vec::with_capacity(rows.len());
+        let mut o = 0;
+        for &r in &rows {
+            offset.push(o);
+            o += r;
+        }
+        Self {
+            hcod: Hcod::new(h.n, &rows),
+            rows,
+            offset,
+            state: vec![Activity::Inactive; m],
+            locked: vec![false; m],
+            warm: false,
+            x: DVector::zeros(h.n),
+            xs: DVector::zeros(h.n),
+            d: DVector::zeros(h.n),
+            ax: DVector::zeros(m),
+            ad: DVector::zeros(m),
+            rownorm: vec![0.0; m],
+            solution: Solution::zeros(h),
+        }
+    }
+
+    /// `out = A v` for all rows of all levels.
+    fn product(h: &Hierarchy, offset: &[usize], v: &DVector<f64>, out: &mut DVector<f64>) {
+        for (k, l) in h.levels.iter().enumerate() {
+            out.rows_mut(offset[k], l.rows()).gemv(1.0, &l.a, v, 0.0);
+        }
+    }
+
+    /// Makes the stored active set valid for `h`: equalities active, a row
+    /// never held at an infinite bound; everything else inactive when cold.
+    fn sanitize(&mut self, h: &Hierarchy) {
+        for (k, l) in h.levels.iter().enumerate() {
+            for i in 0..l.rows() {
+                let s = &mut self.state[self.offset[k] + i];
+                *s = if l.is_equality(i) {
+                    Activity::Equal
+                } else if !self.warm {
+                    Activity::Inactive
+                } else {
+                    match *s {
+                        Activity::Lower if l.lb[i].is_finite() => Activity::Lower,
+                        Activity::Upper if l.ub[i].is_finite() => Activity::Upper,
+                        _ => Activity::Inactive,
+                    }
+                };
+            }
+        }
+    }
+
+    /// Loads, factorizes and solves the eHQP of the current active set into `xs`.
+    fn ehqp(&mut self, h: &Hierarchy, options: &Options) -> Result<(), usize> {
+        self.hcod.load(h, &self.offset, &self.state);
+        self.hcod.factorize(options.rank_tolerance);
+        self.hcod.solve(|k| options.damping_of(k), self.xs.as_mut_slice())
+    }
+
+    /// Bounds of global row `g`.
+    fn bounds(h: &Hierarchy, offset: &[usize], g: usize) -> (f64, f64) {
+        let k = offset.partition_point(|&o| o <= g) - 1;
+        let i = g - offset[k];
+        (h.levels[k].lb[i], h.levels[k].ub[i])
+    }
+
+    /// Activates every inactive row violated by more than `tol` at `x`
+    /// (held at the bound it violates); returns how many.
+    fn activate_violated(&mut self, h: &Hierarchy, tol: f64) -> usize {
+        let mut added = 0;
+        for g in 0..self.state.len() {
+            if self.state[g] != Activity::Inactive {
+                continue;
+            }
+            let (lb, ub) = Self::bounds(h, &self.offset, g);
+            if self.ax[g] > ub + tol {
+                self.state[g] = Activity::Upper;
+                added += 1;
+            } else if self.ax[g] < lb - tol {
+                self.state[g] = Activity::Lower;
+                added += 1;
+            }
+        }
+        added
+    }
+
+    /// Primal step from `x` toward `xs`: returns the first inactive row the
+    /// segment would push past a bound, with that bound, after moving `x` up to it.
+    fn step(&mut self, h: &Hierarchy) -> Option<(usize, Activity)> {
+        self.d.copy_from(&self.xs);
+        self.d -= &self.x;
+        Self::product(h, &self.offset, &self.d, &mut self.ad);
+        // Rows are compared with the size of the whole move: a component of
+        // `a_i d` below round-off of `a_i x` cannot block.
+        let dnorm = self.d.norm() + 1e-3 * self.x.norm();
+        let mut alpha = 1.0;
+        let mut block = None;
+        for g in 0..self.state.len() {
+            if self.state[g] != Activity::Inactive {
+                continue;
+            }
+            let ad = self.ad[g];
+            let thr = 1e-12 * self.rownorm[g] * dnorm;
+            let (lb, ub) = Self::bounds(h, &self.offset, g);
+            let (room, side) = if ad > thr && ub.is_finite() {
+                (ub - self.ax[g], Activity::Upper)
+            } else if ad < -thr && lb.is_finite() {
+                (lb - self.ax[g], Activity::Lower)
+            } else {
+                continue;
+            };
+            let a = (room / ad).max(0.0);
+            if a < alpha {
+                alpha = a;
+                block = Some((g, side));
+            }
+        }
+        if block.is_some() {
+            self.x.axpy(alpha, &self.d, 1.0);
+            self.ax.axpy(alpha, &self.ad, 1.0);
+        } else {
+            self.x.copy_from(&self.xs);
+            Self::product(h, &self.offset, &self.x, &mut self.ax);
+        }
+        block
+    }
+
+    /// The dual test at the eHQP solution; returns the row to change and its
+    /// new activity: inactive, or held at its other bound when the level's
+    /// least squares pushed it past that one.
+    fn dual(&mut self, h: &Hierarchy, tol: f64) -> Option<(usize, Activity)> {
+        let p = self.hcod.levels();
+        for (g, s) in self.state.iter().enumerate() {
+            self.locked[g] = *s == Activity::Equal;
+        }
+        let mut free_above = 0;
+        for k in 0..=p {
+            let mut worst: Option<(usize, f64)> = None;
+            let mut consider = |g: usize, v: f64| {
+                if worst.is_none_or(|(_, w)| v > w) {
+                    worst = Some((g, v));
+                }
+            };
+            if free_above > 0 {
+                self.hcod.multipliers(k);
+                for j in 0..self.hcod.start[k] {
+                    let g = self.hcod.row[j];
+                    if self.locked[g] {
+                        continue;
+                    }
+                    let l = self.hcod.lambda[j];
+                    match sign_test(self.state[g], l, tol) {
+                        Some(true) => consider(g, l.abs()),
+                        Some(false) => {
+                            self.locked[g] = true;
+                            free_above -= 1;
+                        }
+                        None => {}
+                    }
+                }
+            }
+            if k < p {
+                for j in self.hcod.start[k]..self.hcod.start[k + 1] {
+                    let g = self.hcod.row[j];
+                    if self.locked[g] {
+                        continue;
+                    }
+                    let r = self.hcod.rho[j];
+                    match sign_test(self.state[g], r, tol) {
+                        Some(true) => consider(g, r.abs()),
+                        Some(false) => self.locked[g] = true,
+                        None => free_above += 1,
+                    }
+                }
+            }
+            if let Some((g, _)) = worst {
+                let (lb, ub) = Self::bounds(h, &self.offset, g);
+                let new = match self.state[g] {
+                    Activity::Upper if self.ax[g] < lb - tol => Activity::Lower,
+                    Activity::Lower if self.ax[g] > ub + tol => Activity::Upper,
+                    _ => Activity::Inactive,
+                };
+                return Some((g, new));
+            }
+        }
+        None
+    }
+
+    fn run(&mut self, h: &Hierarchy, options: &Options) {
+        self.sanitize(h);
+        let m = self.state.len();
+        let mut scale: f64 = 1.0;
+        for (k, l) in h.levels.iter().enumerate() {
+            for i in 0..l.rows() {
+                let r = l.a.row(i);
+                self.rownorm[self.offset[k] + i] = r.norm();
+                scale = r.iter().fold(scale, |s, v| s.max(v.abs()));
+                for b in [l.lb[i], l.ub[i]] {
+                    if b.is_finite() {
+                        scale = scale.max(b.abs());
+                    }
+                }
+            }
+        }
+        let tol = options.tolerance * scale;
+        let max_iterations = options.max_iterations.unwrap_or(10 * (h.n + m) + 10);
+        let mut iterations = 0;
+        let mut status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
+        if status.is_none() {
+            self.x.copy_from(&self.xs);
+            Self::product(h, &self.offset, &self.x, &mut self.ax);
+            let added = self.activate_violated(h, tol);
+            iterations += added;
+            if added > 0 {
+                status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
+            }
+        }
+        while status.is_none() {
+            if iterations >= max_iterations {
+                status = Some(Status::MaxIterations);
+                break;
+            }
+            if let Some((g, side)) = self.step(h) {
+                self.state[g] = side;
+            } else if let Some((g, new)) = self.dual(h, tol) {
+                self.state[g] = new;
+            } else {
+                status = Some(Status::Optimal);
+                break;
+            }
+            iterations += 1;
+            status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
+        }
+        let status = status.expect("the loop ends with a status");
+        self.warm = status == Status::Optimal;
+        let sol = &mut self.solution;
+        sol.x.copy_from(&self.x);
+        for (k, l) in h.levels.iter().enumerate() {
+            let off = self.offset[k];
+            let ax = &self.ax.as_slice()[off..off + l.rows()];
+            l.slack_from_product(ax, sol.slacks[k].as_mut_slice());
+            sol.active_set.levels[k].copy_from_slice(&self.state[off..off + l.rows()]);
+        }
+        sol.iterations = iterations;
+        sol.status = status;
+    }
+}

@@ -1,0 +1,405 @@
+//! Hierarchical complete orthogonal decomposition of the active rows, in the
+//! manner of Escande, Mansard & Wieber (IJRR 2014), and the equality-only HQP
+//! (eHQP) it solves: the prioritized pseudo-inverses of eqs. (2)-(9) of Saab et
+//! al., computed without forming any projector.
+//!
+//! With the active rows of level k stacked as `A_k`, one orthogonal `Y` (a
+//! product of Householder reflections) gives
+//!
+//! ```text
+//! A_k Y = [ N_k  M_k  0 ],    M_k = U_k [R_k; 0]  (full column rank r_k)
+//! ```
+//!
+//! where the columns of `M_k` are the directions level k adds to the levels
+//! above. Rows found dependent (rank deficiency, duplicated rows) get no new
+//! direction; their residual is shared in the least-squares sense. In the
+//! coordinates `y = Y^T x`, level k fixes `y_k` by a small least-squares solve
+//! (eq. 9), the free coordinates stay zero (the least-norm `x`), and the
+//! Lagrange multipliers of the levels above follow by back-substitution.
+//!
+//! Everything is preallocated for a shape; no method allocates.
+
+use nalgebra::DMatrix;
+
+use crate::problem::Hierarchy;
+use crate::solution::Activity;
+
+/// `x -> x - beta v (v^T x)`.
+#[inline]
+fn reflect(beta: f64, v: &[f64], x: &mut [f64]) {
+    let s = beta * dot(v, x);
+    if s != 0.0 {
+        for (xi, vi) in x.iter_mut().zip(v) {
+            *xi -= s * vi;
+        }
+    }
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Turns `x` into the Householder vector `v` (in place) of the reflection
+/// `I - beta v v^T` that maps `x` onto `alpha e_1`; returns `(beta, alpha)`.
+#[inline]
+fn householder(x: &mut [f64]) -> (f64, f64) {
+    let norm = dot(x, x).sqrt();
+    if norm == 0.0 {
+        return (0.0, 0.0);
+    }
+    let alpha = if x[0] > 0.0 { -norm } else { norm };
+    x[0] -= alpha;
+    let vv = dot(x, x);
+    (if vv > 0.0 { 2.0 / vv } else { 0.0 }, alpha)
+}
+
+pub(crate) struct Hcod {
+    n: usize,
+    /// Column j is active row j, transformed: `(A Y)^T` column by column.
+    w: DMatrix<f64>,
+    /// Global index of the row behind each active column.
+    pub row: Vec<usize>,
+    /// The bound each active column is held at.
+    target: Vec<f64>,
+    /// Squared norm of each active row, and its running part outside the
+    /// span of the rows already pivoted.
+    sqnorm: Vec<f64>,
+    part: Vec<f64>,
+    /// Active columns of level k: `start[k]..start[k + 1]`.
+    pub start: Vec<usize>,
+    /// Coordinates of level k: `col0[k]..col0[k] + rank[k]`; `col0[p]` is the total rank.
+    col0: Vec<usize>,
+    rank: Vec<usize>,
+    /// Householder vectors of `Y` (column t acts on coordinates t..n).
+    hv: DMatrix<f64>,
+    hbeta: Vec<f64>,
+    /// Per level, the Householder QR of `M_k` (column-major, leading dimension
+    /// the level's active count): reflections below and on the diagonal,
+    /// strict upper part of `R_k` above, its diagonal in `rdiag`.
+    qr: Vec<Vec<f64>>,
+    qbeta: Vec<Vec<f64>>,
+    rdiag: Vec<Vec<f64>>,
+    /// Cholesky scratch of the damped normal matrix (eq. 7).
+    chol: Vec<f64>,
+    /// Coordinates `y = Y^T x` of the last eHQP solution.
+    y: Vec<f64>,
+    /// Residual `a_j x - b_j` of each active column.
+    pub rho: Vec<f64>,
+    /// Multipliers of each active column from the last [`Hcod::multipliers`].
+    pub lambda: Vec<f64>,
+    g: Vec<f64>,
+    c: Vec<f64>,
+}
+
+impl Hcod {
+    /// Workspace for `n` variables and levels of `rows[k]` rows.
+    pub fn new(n: usize, rows: &[usize]) -> Self {
+        let m: usize = rows.iter().sum();
+        let p = rows.len();
+        Self {
+            n,
+            w: DMatrix::zeros(n, m),
+            row: Vec::with_capacity(m),
+            target: Vec::with_capacity(m),
+            sqnorm: vec![0.0; m],
+            part: vec![0.0; m],
+            start: vec![0; p + 1],
+            col0: vec![0; p + 1],
+            rank: vec![0; p],
+            hv: DMatrix::zeros(n, n),
+            hbeta: vec![0.0; n],
+            qr: rows.iter().map(|&r| vec![0.0; r * r.min(n)]).collect(),
+            qbeta: rows.iter().map(|&r| vec![0.0; r.min(n)]).collect(),
+            rdiag: rows.iter().map(|&r| vec![0.0; r.min(n)]).collect(),
+            chol: vec![0.0; n * n],
+            y: vec![0.0; n],
+            rho: vec![0.0; m],
+            lambda: vec![0.0; m],
+            g: vec![0.0; n],
+            c: vec![0.0; m],
+        }
+    }
+
+    /// Number of levels.
+    pub fn levels(&self) -> usize {
+        self.rank.len()
+    }
+
+    /// Total rank of the active rows.
+    pub fn total_rank(&self) -> usize {
+        self.col0[self.levels()]
+    }
+
+    /// Copies the active rows (`state[g] != Inactive`, `offset[k]` = global
+    /// index of level k's first row) into the workspace, level by level.
+    pub fn load(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity]) {
+        let n = self.n;
+        self.row.clear();
+        self.target.clear();
+        let w = self.w.as_mut_slice();
+        for (k, level) in h.levels.iter().enumerate() {
+            self.start[k] = self.row.len();
+            for i in 0..level.rows() {
+                let g = offset[k] + i;
+                let b = match state[g] {
+                    Activity::Inactive => continue,
+                    Activity::Lower | Activity::Equal => level.lb[i],
+                    Activity::Upper => level.ub[i],
+                };
+                let j = self.row.len();
+                let col = &mut w[j * n..(j + 1) * n];
+                for (c, v) in col.iter_mut().enumerate() {
+                    *v = level.a[(i, c)];
+                }
+                self.sqnorm[j] = dot(col, col);
+                self.row.push(g);
+                self.target.push(b);
+            }
+        }
+        self.start[h.levels.len()] = self.row.len();
+    }
+
+    fn swap_columns(&mut self, a: usize, b: usize) {
+        if a == b {
+            return;
+        }
+        self.w.swap_columns(a, b);
+        self.row.swap(a, b);
+        self.target.swap(a, b);
+        self.sqnorm.swap(a, b);
+        self.part.swap(a, b);
+    }
+
+    /// Factorizes the loaded rows level by level with row pivoting: a row whose
+    /// part outside the span of the rows before it is below
+    /// `rank_tol * |a_i|` is dependent.
+    pub fn factorize(&mut self, rank_tol: f64) {
+        let n = self.n;
+        let mact = self.row.len();
+        let tol2 = rank_tol * rank_tol;
+        let mut t = 0;
+        for k in 0..self.levels() {
+            self.col0[k] = t;
+            let (s, e) = (self.start[k], self.start[k + 1]);
+            for j in s..e {
+                let col = &self.w.as_slice()[j * n + t..(j + 1) * n];
+                self.part[j] = dot(col, col);
+            }
+            let mut piv = s;
+            while piv < e && t < n {
+                let mut best = None;
+                let mut best_part = 0.0;
+                for j in piv..e {
+                    if self.part[j] > tol2 * self.sqnorm[j] && self.part[j] > best_part {
+                        best = Some(j);
+                        best_part = self.part[j];
+                    }
+                }
+                let Some(b) = best else { break };
+                self.swap_columns(piv, b);
+                let w = self.w.as_mut_slice();
+                let (head, tail) = w.split_at_mut((piv + 1) * n);
+                let pcol = &mut head[piv * n + t..];
+                let v = &mut self.hv.as_mut_slice()[t * n + t..(t + 1) * n];
+                v.copy_from_slice(pcol);
+                let (beta, alpha) = householder(v);
+                self.hbeta[t] = beta;
+                pcol[0] = alpha;
+                pcol[1..].fill(0.0);
+                for (jj, col) in tail.chunks_exact_mut(n).take(mact - piv - 1).enumerate() {
+                    reflect(beta, v, &mut col[t..]);
+                    let j = piv + 1 + jj;
+                    if j < e {
+                        self.part[j] -= col[t] * col[t];
+                        if self.part[j] < 1e-3 * self.sqnorm[j] {
+                            self.part[j] = dot(&col[t + 1..], &col[t + 1..]);
+                        }
+                    }
+                }
+                t += 1;
+                piv += 1;
+            }
+            self.rank[k] = piv - s;
+            self.factorize_level(k);
+        }
+        let p = self.levels();
+        self.col0[p] = t;
+    }
+
+    /// Householder QR of `M_k` into the level's scratch.
+    fn factorize_level(&mut self, k: usize) {
+        let n = self.n;
+        let (s, e) = (self.start[k], self.start[k + 1]);
+        let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
+        let qr = &mut self.qr[k][..ma * r];
+        let w = self.w.as_slice();
+        for c in 0..r {
+            for i in 0..ma {
+                qr[c * ma + i] = w[(s + i) * n + c0 + c];
+            }
+        }
+        for c in 0..r {
+            let (head, tail) = qr.split_at_mut((c + 1) * ma);
+            let v = &mut head[c * ma + c..];
+            let (beta, alpha) = householder(v);
+            self.qbeta[k][c] = beta;
+            self.rdiag[k][c] = alpha;
+            for col in tail.chunks_exact_mut(ma) {
+                reflect(beta, v, &mut col[c..]);
+            }
+        }
+    }
+
+    /// Entry `(i, j)`, `i < j`, of `R_k` (leading dimension `ma`).
+    #[inline]
+    fn r_upper(qr: &[f64], ma: usize, i: usize, j: usize) -> f64 {
+        qr[j * ma + i]
+    }
+
+    /// Solves the eHQP of the loaded active rows: level after level, the
+    /// least-squares step of eq. (9), damped as in eq. (7) when `damping(k) > 0`;
+    /// writes the least-norm `x`. Fails with the level whose solve is not finite.
+    pub fn solve(&mut self, damping: impl Fn(usize) -> f64, x: &mut [f64]) -> Result<(), usize> {
+        let n = self.n;
+        self.y.fill(0.0);
+        for k in 0..self.levels() {
+            let (s, e) = (self.start[k], self.start[k + 1]);
+            let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
+            let w = self.w.as_slice();
+            for i in 0..ma {
+                let col = &w[(s + i) * n..(s + i) * n + c0];
+                self.c[i] = self.target[s + i] - dot(col, &self.y[..c0]);
+            }
+            let qr = &self.qr[k][..ma * r];
+            let c = &mut self.c[..ma];
+            for cc in 0..r {
+                reflect(self.qbeta[k][cc], &qr[cc * ma + cc..(cc + 1) * ma], &mut c[cc..]);
+            }
+            let rd = &self.rdiag[k];
+            let yk = &mut self.y[c0..c0 + r];
+            let eta = damping(k);
+            if eta > 0.0 {
+                // (R^T R + eta^2 I) y = R^T d, by Cholesky.
+                let l = &mut self.chol[..r * r];
+                for i in 0..r {
+                    for j in 0..=i {
+                        let mut sum = if i == j { eta * eta } else { 0.0 };
+                        for q in 0..=j {
+                            let rqi = if q == i { rd[i] } else { Self::r_upper(qr, ma, q, i) };
+                            let rqj = if q == j { rd[j] } else { Self::r_upper(qr, ma, q, j) };
+                            sum += rqi * rqj;
+                        }
+                        l[i * r + j] = sum;
+                    }
+                }
+                for j in 0..r {
+                    let mut d = l[j * r + j];
+                    for q in 0..j {
+                        d -= l[j * r + q] * l[j * r + q];
+                    }
+                    let d = d.sqrt();
+                    l[j * r + j] = d;
+                    for i in j + 1..r {
+                        let mut v = l[i * r + j];
+                        for q in 0..j {
+                            v -= l[i * r + q] * l[j * r + q];
+                        }
+                        l[i * r + j] = v / d;
+                    }
+                }
+                for i in 0..r {
+                    let mut v = 0.0;
+                    for q in 0..=i {
+                        let rqi = if q == i { rd[i] } else { Self::r_upper(qr, ma, q, i) };
+                        v += rqi * c[q];
+                    }
+                    yk[i] = v;
+                }
+                for i in 0..r {
+                    let mut v = yk[i];
+                    for q in 0..i {
+                        v -= l[i * r + q] * yk[q];
+                    }
+                    yk[i] = v / l[i * r + i];
+                }
+                for i in (0..r).rev() {
+                    let mut v = yk[i];
+                    for q in i + 1..r {
+                        v -= l[q * r + i] * yk[q];
+                    }
+                    yk[i] = v / l[i * r + i];
+                }
+            } else {
+                for i in (0..r).rev() {
+                    let mut v = c[i];
+                    for j in i + 1..r {
+                        v -= Self::r_upper(qr, ma, i, j) * yk[j];
+                    }
+                    yk[i] = v / rd[i];
+                }
+            }
+            if yk.iter().any(|v| !v.is_finite()) {
+                return Err(k);
+            }
+            for i in 0..ma {
+                let col = &w[(s + i) * n..(s + i) * n + c0 + r];
+                self.rho[s + i] = dot(col, &self.y[..c0 + r]) - self.target[s + i];
+            }
+        }
+        x.copy_from_slice(&self.y);
+        for t in (0..self.total_rank()).rev() {
+            reflect(self.hbeta[t], &self.hv.as_slice()[t * n + t..(t + 1) * n], &mut x[t..]);
+        }
+        Ok(())
+    }
+
+    /// Lagrange multipliers, in [`Hcod::lambda`], of the active rows of the
+    /// levels above `k` for the problem of level `k` (for `k == levels()`, the
+    /// final least-norm regularization `min |x|^2`). Stationarity
+    /// `A_k^T rho_k + sum_{i<k} A_i^T lambda_i = 0` is solved by
+    /// back-substitution through the blocks `M_i`, with the least-norm
+    /// `lambda_i` when level i has dependent rows.
+    pub fn multipliers(&mut self, k: usize) {
+        let n = self.n;
+        let w = self.w.as_slice();
+        let c0k = self.col0[k];
+        if k < self.levels() {
+            self.g[..c0k].fill(0.0);
+            for j in self.start[k]..self.start[k + 1] {
+                let col = &w[j * n..j * n + c0k];
+                let rj = self.rho[j];
+                for (gt, wt) in self.g[..c0k].iter_mut().zip(col) {
+                    *gt += wt * rj;
+                }
+            }
+        } else {
+            self.g[..c0k].copy_from_slice(&self.y[..c0k]);
+        }
+        for i in (0..k).rev() {
+            let (s, e) = (self.start[i], self.start[i + 1]);
+            let (ma, r, c0) = (e - s, self.rank[i], self.col0[i]);
+            let qr = &self.qr[i][..ma * r];
+            let rd = &self.rdiag[i];
+            let lam = &mut self.lambda[s..e];
+            // R^T u = -g_i, then lambda = U [u; 0].
+            for q in 0..r {
+                let mut v = -self.g[c0 + q];
+                for j in 0..q {
+                    v -= Self::r_upper(qr, ma, j, q) * lam[j];
+                }
+                lam[q] = v / rd[q];
+            }
+            lam[r..].fill(0.0);
+            for cc in (0..r).rev() {
+                reflect(self.qbeta[i][cc], &qr[cc * ma + cc..(cc + 1) * ma], &mut lam[cc..]);
+            }
+            for (jj, &lj) in lam.iter().enumerate() {
+                let col = &w[(s + jj) * n..(s + jj) * n + c0];
+                for (gt, wt) in self.g[..c0].iter_mut().zip(col) {
+                    *gt += wt * lj;
+                }
+            }
+        }
+    }
+}

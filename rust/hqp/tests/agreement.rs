@@ -1,0 +1,54 @@
+//! Acceptance criterion 1: the native active search and the clarabel cascade
+//! agree on every level's optimal slack norm over random hierarchies.
+
+mod common;
+
+use common::{random_hierarchy, Spec};
+use contactgym_hqp::{cascade, ActiveSetSolver, Options, Status};
+
+#[test]
+fn backends_agree_on_random_hierarchies() {
+    let count: u64 = std::env::var("HQP_AGREEMENT_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(1000);
+    let spec = Spec {
+        max_n: 80,
+        max_levels: 6,
+        equalities_only: false,
+    };
+    let mut solver = ActiveSetSolver::new(Options::default());
+    let mut worst = 0.0f64;
+    let mut failures = Vec::new();
+    let mut infeasible_levels = 0;
+    let mut total_iterations = 0;
+    for seed in 0..count {
+        let h = random_hierarchy(seed, spec);
+        solver.reset();
+        let native = solver.solve(&h).expect("valid").clone();
+        let reference = cascade::solve(&h, &Options::default()).expect("valid");
+        if reference.status != Status::Optimal {
+            failures.push(format!("seed {seed}: clarabel status {:?}", reference.status));
+            continue;
+        }
+        total_iterations += native.iterations;
+        if native.status != Status::Optimal {
+            failures.push(format!("seed {seed}: native status {:?}", native.status));
+            continue;
+        }
+        let scale = h.scale() * (1.0 + reference.x.amax());
+        for (k, (a, b)) in native.slack_norms().iter().zip(reference.slack_norms()).enumerate() {
+            let rel = (a - b).abs() / scale;
+            worst = worst.max(rel);
+            if b > 1e-6 * scale {
+                infeasible_levels += 1;
+            }
+            if rel > 1e-6 {
+                failures.push(format!("seed {seed} (n {}, level {k}): native {a:.9e} clarabel {b:.9e}", h.n));
+                break;
+            }
+        }
+    }
+    println!(
+        "{count} hierarchies, {infeasible_levels} infeasible levels, worst relative slack-norm gap {worst:.2e}, mean native iterations {:.1}",
+        total_iterations as f64 / count as f64
+    );
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+}
