@@ -54,3 +54,33 @@ pub fn com_jacobian<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<
     com_jacobian_and_centroidal(model, data, q)?;
     Ok(&data.com_jacobian)
 }
+
+/// CoM acceleration drift `Jdot_com v`: the CoM acceleration for zero joint
+/// acceleration, `sum_i m_i a_ci / m` with `a_ci` the classical acceleration of
+/// body i's CoM under the bias accelerations. Needs `placements`,
+/// `velocities` and zero-acceleration kinematics in `data` (see
+/// [`crate::jacobian::frame_jdot_v`]); use [`com_drift`] for a checked call.
+pub fn com_drift_from_data(model: &Model, data: &Data) -> Vector3<f64> {
+    let (mut m, mut acc) = (0.0, Vector3::zeros());
+    for i in 0..model.nbodies() {
+        let inertia = data.oinertia[i];
+        if inertia.mass == 0.0 {
+            continue;
+        }
+        let c = inertia.com();
+        let (v, a) = (data.ov[i], data.oa[i]);
+        acc += (a.point_velocity(&c) + v.ang.cross(&v.point_velocity(&c))) * inertia.mass;
+        m += inertia.mass;
+    }
+    acc / m
+}
+
+/// Checked [`com_drift_from_data`] at `(q, v)`.
+pub fn com_drift(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<Vector3<f64>> {
+    crate::kinematics::check_configuration(model, q)?;
+    crate::check::vector("v", v, model.nv)?;
+    placements(model, data, q);
+    crate::kinematics::velocities(model, data, v);
+    crate::jacobian::zero_acceleration_kinematics(model, data, v);
+    Ok(com_drift_from_data(model, data))
+}

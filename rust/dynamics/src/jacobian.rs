@@ -103,7 +103,7 @@ pub fn frame_jdot_v(model: &Model, data: &mut Data, q: &[f64], v: &[f64], frame:
 }
 
 /// Accelerations with `a = 0` (no allocation: the zero acceleration is implicit).
-fn zero_acceleration_kinematics(model: &Model, data: &mut Data, v: &[f64]) {
+pub(crate) fn zero_acceleration_kinematics(model: &Model, data: &mut Data, v: &[f64]) {
     data.oa[0] = Motion::zero();
     for i in 1..model.nbodies() {
         let b = &model.bodies[i];

@@ -170,3 +170,21 @@ fn fixed_base_model_has_no_base_dofs() {
     let m: DMatrix<f64> = crba::crba(&model, &mut data, q.as_slice()).unwrap().clone();
     assert_eq!(m.nrows(), 30);
 }
+
+#[test]
+fn com_drift_matches_the_derivative_of_the_com_velocity() {
+    let model = humanoid();
+    let mut data = Data::new(&model);
+    let mut r = rng(17);
+    for trial in 0..5 {
+        let q = model.random_configuration(600 + trial);
+        let v = random_vector(&mut r, model.nv, 1.0);
+        let qp = integrate(&model, q.as_slice(), (&v * EPS).as_slice()).unwrap();
+        let qm = integrate(&model, q.as_slice(), (&v * -EPS).as_slice()).unwrap();
+        let vp = com::com_jacobian(&model, &mut data, qp.as_slice()).unwrap() * &v;
+        let vm = com::com_jacobian(&model, &mut data, qm.as_slice()).unwrap() * &v;
+        let fd = (vp - vm) / (2.0 * EPS);
+        let drift = com::com_drift(&model, &mut data, q.as_slice(), v.as_slice()).unwrap();
+        assert!(rel(drift.as_slice(), fd.as_slice()) < FD_TOL);
+    }
+}
