@@ -33,6 +33,10 @@ struct Workspace {
     offset: Vec<usize>,
     state: Vec<Activity>,
     locked: Vec<bool>,
+    /// How many times the dual test released each row in this solve, and the
+    /// rows it may no longer release (anti-cycling, see [`MAX_RELEASES`]).
+    released: Vec<u32>,
+    kept: Vec<bool>,
     warm: bool,
     hcod: Hcod,
     x: DVector<f64>,
@@ -75,6 +79,10 @@ impl ActiveSetSolver {
     }
 }
 
+/// How many times the dual test may release one row in one solve before the
+/// row is kept (anti-cycling).
+const MAX_RELEASES: u32 = 10;
+
 /// Sign test of a multiplier or residual `v` of a row held at `side`:
 /// `Some(true)` wrong sign (by more than `tol`), `Some(false)` right sign and
 /// nonzero, `None` zero within `tol`.
@@ -105,6 +113,8 @@ impl Workspace {
             offset,
             state: vec![Activity::Inactive; m],
             locked: vec![false; m],
+            released: vec![0; m],
+            kept: vec![false; m],
             warm: false,
             x: DVector::zeros(h.n),
             xs: DVector::zeros(h.n),
@@ -179,8 +189,9 @@ impl Workspace {
     }
 
     /// Primal step from `x` toward `xs`: returns the first inactive row the
-    /// segment would push past a bound, with that bound, after moving `x` up to it.
-    fn step(&mut self, h: &Hierarchy) -> Option<(usize, Activity)> {
+    /// segment would push past a bound, with that bound and the step length,
+    /// after moving `x` up to it.
+    fn step(&mut self, h: &Hierarchy) -> Option<(usize, Activity, f64)> {
         self.d.copy_from(&self.xs);
         self.d -= &self.x;
         Self::product(h, &self.offset, &self.d, &mut self.ad);
@@ -206,7 +217,7 @@ impl Workspace {
             let a = (room / ad).max(0.0);
             if a < alpha {
                 alpha = a;
-                block = Some((g, side));
+                block = Some((g, side, a));
             }
         }
         if block.is_some() {
@@ -225,7 +236,7 @@ impl Workspace {
     fn dual(&mut self, h: &Hierarchy, tol: f64) -> Option<(usize, Activity)> {
         let p = self.hcod.levels();
         for (g, s) in self.state.iter().enumerate() {
-            self.locked[g] = *s == Activity::Equal;
+            self.locked[g] = *s == Activity::Equal || self.kept[g];
         }
         let mut free_above = 0;
         for k in 0..=p {
@@ -282,6 +293,8 @@ impl Workspace {
 
     fn run(&mut self, h: &Hierarchy, options: &Options) {
         self.sanitize(h);
+        self.released.fill(0);
+        self.kept.fill(false);
         let m = self.state.len();
         let mut scale: f64 = 1.0;
         for (k, l) in h.levels.iter().enumerate() {
@@ -314,9 +327,18 @@ impl Workspace {
                 status = Some(Status::MaxIterations);
                 break;
             }
-            if let Some((g, side)) = self.step(h) {
+            if let Some((g, side, alpha)) = self.step(h) {
+                // Anti-cycling: in a degenerate hierarchy (a tight row whose
+                // release frees directions of its own level) a released row can
+                // block the next moves again and again. A released row that
+                // blocks a move at once (`alpha` at round-off), or that was
+                // released `MAX_RELEASES` times, is kept for this solve.
+                if self.released[g] > 0 && (alpha < 1e-12 || self.released[g] >= MAX_RELEASES) {
+                    self.kept[g] = true;
+                }
                 self.state[g] = side;
             } else if let Some((g, new)) = self.dual(h, tol) {
+                self.released[g] += 1;
                 self.state[g] = new;
             } else {
                 status = Some(Status::Optimal);

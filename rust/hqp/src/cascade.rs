@@ -82,13 +82,17 @@ impl Triplets {
     }
 }
 
-fn settings() -> DefaultSettings<f64> {
+/// Clarabel settings: tolerances 1e-10; the `robust` retry regularizes the
+/// KKT system 10x more and accepts 1e-9.
+fn settings(robust: bool) -> DefaultSettings<f64> {
+    let tol = if robust { 1e-9 } else { 1e-10 };
     DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
-        .tol_feas(1e-10)
-        .tol_gap_abs(1e-10)
-        .tol_gap_rel(1e-10)
+        .tol_feas(tol)
+        .tol_gap_abs(tol)
+        .tol_gap_rel(tol)
+        .static_regularization_constant(if robust { 1e-7 } else { 1e-8 })
         .build()
         .expect("constant clarabel settings are valid")
 }
@@ -173,14 +177,16 @@ impl Qp {
         if m2 > 0 {
             cones.push(SupportedConeT::SecondOrderConeT(m2));
         }
-        let mut solver = DefaultSolver::new(&p, q, &a, &b, &cones, settings()).ok()?;
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                Some((solver.solution.x.clone(), solver.solution.iterations))
+        [false, true].into_iter().find_map(|robust| {
+            let mut solver = DefaultSolver::new(&p, q, &a, &b, &cones, settings(robust)).ok()?;
+            solver.solve();
+            match solver.solution.status {
+                SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                    Some((solver.solution.x.clone(), solver.solution.iterations))
+                }
+                _ => None,
             }
-            _ => None,
-        }
+        })
     }
 }
 
