@@ -205,13 +205,27 @@ impl Model {
             q[5] = b * (tau * u3).sin();
             q[6] = b * (tau * u3).cos();
         }
+        use std::f64::consts::PI;
         for b in &self.bodies[1..] {
-            let (lo, hi) = if b.lower.is_finite() && b.upper.is_finite() && b.lower < b.upper {
-                (b.lower, b.upper)
+            let (lo, hi) = (b.lower, b.upper);
+            q[b.idx_q] = if lo == hi {
+                lo
+            } else if (hi - lo).is_finite() {
+                rng.random_range(lo..hi)
             } else {
-                (-std::f64::consts::PI, std::f64::consts::PI)
+                // Unbounded, half-bounded, or too wide to sample (`hi - lo`
+                // overflows, which would make `random_range` panic): sample
+                // `[-pi, pi]` within the limits, or a 180-degree range next to
+                // the one finite bound.
+                let (l, h) = (lo.max(-PI), hi.min(PI));
+                if l < h {
+                    rng.random_range(l..h)
+                } else if lo.is_finite() {
+                    lo + rng.random_range(0.0..PI)
+                } else {
+                    hi - rng.random_range(0.0..PI)
+                }
             };
-            q[b.idx_q] = rng.random_range(lo..hi);
         }
         q
     }

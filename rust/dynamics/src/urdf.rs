@@ -185,6 +185,13 @@ pub(crate) fn build(xml: &str, floating_base: bool) -> Result<Model> {
     }
 
     let (mut bodies, frames, collisions, visuals) = (b.bodies, b.frames, b.collisions, b.visuals);
+    if !floating_base {
+        // With a fixed base, body 0 (the root link and everything welded to it)
+        // is part of the world, as Pinocchio's `universe`: its inertia never
+        // moves and is excluded from the mass, the CoM and the centroidal
+        // momentum, so that these compare one to one with Pinocchio.
+        bodies[0].inertia = Inertia::zero();
+    }
     let nj = bodies.len() - 1;
     let (qo, vo) = if floating_base { (7, 6) } else { (0, 0) };
     for k in 0..bodies.len() {

@@ -8,6 +8,14 @@ use pyo3::prelude::*;
 
 /// A 1-D float vector argument (lists and integer arrays are converted).
 pub fn vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    // Name the shape of a numpy array of the wrong rank (the extraction error
+    // alone says only "'ndarray' object cannot be cast as 'ndarray'").
+    if let Ok(ndim) = obj.getattr("ndim").and_then(|n| n.extract::<usize>()) {
+        if ndim != 1 {
+            let shape = obj.getattr("shape").map(|s| s.to_string()).unwrap_or_else(|_| "?".into());
+            return Err(PyValueError::new_err(format!("{name} must be a 1-D array, got shape {shape}")));
+        }
+    }
     let arr: PyArrayLike1<f64, AllowTypeChange> = obj
         .extract()
         .map_err(|e| PyValueError::new_err(format!("{name} must be a 1-D array of floats ({e})")))?;
