@@ -1,0 +1,81 @@
+# contactgym: the two commands are `make run` and `make test`.
+#
+#   make run    set up .venv (runtime dependencies), build the Rust extension in
+#               release mode into it, then run the demo
+#   make test   the same with the test dependencies, then `cargo test --workspace`
+#               and pytest
+#
+# Helper targets: venv, build, bench, clean. Everything Python lives in .venv;
+# dependencies come from PyPI. Stamp files in .venv/.stamps record what has been
+# installed, so a second run does not reinstall (they are redone when
+# pyproject.toml changes). Cargo builds into target/ (or $CARGO_TARGET_DIR).
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+
+PYTHON  ?= python3
+VENV    := .venv
+PY      := $(VENV)/bin/python
+STAMPS  := $(VENV)/.stamps
+
+# Keep in step with pyproject.toml ([build-system], dependencies, the `test` extra).
+RUN_DEPS  := "maturin>=1.5,<2" "numpy>=1.24"
+TEST_DEPS := "pytest>=7" "pin>=3" "example-robot-data>=4"
+
+# The extension is built against the venv's interpreter, by cargo and by maturin.
+export PYO3_PYTHON := $(abspath $(PY))
+
+BENCH_SECONDS ?= 1.0
+
+.PHONY: help run test venv build bench clean
+
+help:
+	@echo "make run    set up .venv, build the extension (release), run the demo"
+	@echo "make test   set up .venv with test deps, build, cargo test --workspace, pytest"
+	@echo "make venv | build | bench [BENCH_SECONDS=s] | clean"
+
+# ---------------------------------------------------------------- environment
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+$(STAMPS)/pip: | $(PY)
+	$(PY) -m pip install --upgrade pip
+	@mkdir -p $(STAMPS) && touch $@
+
+$(STAMPS)/run-deps: $(STAMPS)/pip pyproject.toml
+	$(PY) -m pip install $(RUN_DEPS)
+	@touch $@
+
+$(STAMPS)/test-deps: $(STAMPS)/run-deps pyproject.toml
+	$(PY) -m pip install $(TEST_DEPS)
+	@touch $@
+
+venv: $(STAMPS)/run-deps
+
+# ---------------------------------------------------------------- build
+# Always handed to maturin: cargo decides what is out of date.
+build: $(STAMPS)/run-deps
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release
+
+# ---------------------------------------------------------------- run
+# Until the environments exist, the demo is the dynamics one: a summary of the
+# humanoid, then a few seconds of benchmarks of the algorithms.
+run: build
+	$(VENV)/bin/contactgym info humanoid
+	@echo
+	$(VENV)/bin/contactgym bench --seconds 0.2
+
+bench: build
+	$(VENV)/bin/contactgym bench --seconds $(BENCH_SECONDS)
+
+# ---------------------------------------------------------------- test
+test: $(STAMPS)/test-deps build
+	cargo test --workspace
+	$(PY) -m pytest -q tests
+
+# ---------------------------------------------------------------- clean
+clean:
+	cargo clean
+	rm -rf $(VENV) envs/contactgym/_core*.so
+	find envs tests -name __pycache__ -type d -prune -exec rm -rf {} +

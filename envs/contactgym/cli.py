@@ -1,0 +1,311 @@
+"""The ``contactgym`` command line.
+
+Subcommands:
+
+``contactgym info [MODEL]``
+    Prints a summary of a robot model: name, sizes, mass, centre of mass, every
+    joint with its limits, and the frames.
+
+``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced]``
+    Times the Rust algorithms (GIL released, per-call wall clock) and prints a
+    table, or with ``--json`` exactly one JSON object on stdout::
+
+        {"machine": {...}, "results": [{"name": "dynamics.rnea", "model": "humanoid",
+         "size": {"nq": 37, "nv": 36, ...}, "mean_us": ..., "median_us": ...,
+         "p99_us": ..., "n": ...}, ...]}
+
+``MODEL`` is ``humanoid`` (this project's ``models/humanoid/humanoid.urdf``),
+``talos_reduced`` (from the ``example-robot-data`` package, if installed), or a
+path to a URDF file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata
+import json
+import os
+import platform
+import subprocess
+import sys
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+import contactgym
+from contactgym import _core
+
+#: Models known by name; anything else given as MODEL is read as a URDF path.
+KNOWN_MODELS = ("humanoid", "talos_reduced")
+
+_TALOS_IN_PACKAGE = "cmeel.prefix/share/example-robot-data/robots/talos_data/robots/talos_reduced.urdf"
+
+
+class CliError(Exception):
+    """An error reported to the user as one line on stderr, exit status 2."""
+
+
+# ------------------------------------------------------------------ models
+def humanoid_urdf() -> Path:
+    """Path of this project's humanoid URDF.
+
+    Looked up as ``$CONTACTGYM_MODELS/humanoid/humanoid.urdf`` when that variable
+    is set, else in the source tree next to the package (``models/`` at the repo
+    root), which is where an editable install (``make build``) finds it.
+    """
+    candidates = []
+    if os.environ.get("CONTACTGYM_MODELS"):
+        candidates.append(Path(os.environ["CONTACTGYM_MODELS"]) / "humanoid" / "humanoid.urdf")
+    candidates.append(Path(__file__).resolve().parents[2] / "models" / "humanoid" / "humanoid.urdf")
+    for p in candidates:
+        if p.is_file():
+            return p
+    raise CliError(
+        "humanoid.urdf not found (looked in: " + ", ".join(str(c) for c in candidates) + "); "
+        "run from a source checkout or set CONTACTGYM_MODELS to the repository's models/ directory"
+    )
+
+
+def talos_urdf() -> Path | None:
+    """Path of ``talos_reduced.urdf`` from the installed ``example-robot-data``
+    PyPI package, or ``None`` if the package (or the file) is not installed."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    for f in dist.files or ():
+        if str(f).replace("\\", "/").endswith(_TALOS_IN_PACKAGE):
+            p = Path(dist.locate_file(f))
+            if p.is_file():
+                return p
+    return None
+
+
+def resolve_model(spec: str) -> tuple[str, Path]:
+    """``(label, urdf_path)`` for a model name or a URDF path; raises CliError."""
+    if spec == "humanoid":
+        return spec, humanoid_urdf()
+    if spec == "talos_reduced":
+        p = talos_urdf()
+        if p is None:
+            raise CliError(
+                "talos_reduced needs the example-robot-data package (pip install example-robot-data)"
+            )
+        return spec, p
+    p = Path(spec)
+    if p.is_file():
+        return p.stem, p
+    raise CliError(f"unknown model {spec!r}: expected one of {', '.join(KNOWN_MODELS)} or a URDF file path")
+
+
+# ------------------------------------------------------------------ machine
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _rustc_version() -> str | None:
+    try:
+        out = subprocess.run(["rustc", "--version"], capture_output=True, text=True, timeout=10, check=True)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None
+
+
+def machine_info() -> dict:
+    """Description of the machine the benchmark ran on."""
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        usable = os.cpu_count()
+    return {
+        "cpu": _cpu_model(),
+        "cores": os.cpu_count(),
+        "usable_cores": usable,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "rustc": _rustc_version(),
+        "contactgym": contactgym.__version__,
+    }
+
+
+# ------------------------------------------------------------------ bench
+def run_bench(models: Sequence[str], seconds: float, note: Callable[[str], None]) -> dict:
+    """Runs every benchmark on every model; returns the DESIGN.md JSON object.
+
+    ``note`` receives human-readable remarks (skipped models); they never go to
+    the JSON output. Raises CliError for an unknown model or a bad URDF.
+    """
+    results: list[dict] = []
+    for spec in models:
+        if spec == "talos_reduced" and talos_urdf() is None:
+            note("skipping talos_reduced: the example-robot-data package is not installed")
+            continue
+        label, path = resolve_model(spec)
+        try:
+            results.extend(_core.bench_dynamics(str(path), label, seconds))
+        except ValueError as e:
+            raise CliError(str(e)) from e
+    return {"machine": machine_info(), "results": results}
+
+
+def _size_str(size: dict) -> str:
+    return " ".join(f"{k}={v}" for k, v in size.items())
+
+
+def format_table(report: dict) -> str:
+    """The benchmark report as an aligned text table."""
+    m = report["machine"]
+    lines = [
+        f"machine: {m['cpu']}, {m['usable_cores']}/{m['cores']} cores, Python {m['python']}, "
+        f"{m['rustc'] or 'rustc unknown'}, contactgym {m['contactgym']}",
+        "",
+    ]
+    rows = [("name", "model", "size", "mean µs", "median µs", "p99 µs", "n")]
+    for r in report["results"]:
+        rows.append(
+            (
+                r["name"],
+                r["model"],
+                _size_str(r["size"]),
+                f"{r['mean_us']:.2f}",
+                f"{r['median_us']:.2f}",
+                f"{r['p99_us']:.2f}",
+                str(r["n"]),
+            )
+        )
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    for k, row in enumerate(rows):
+        cells = [c.ljust(w) if i < 3 else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths))]
+        lines.append("  ".join(cells).rstrip())
+        if k == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    models = [m.strip() for m in args.models.split(",") if m.strip()]
+    if not models:
+        raise CliError("--models needs at least one model")
+    if not (args.seconds > 0 and np.isfinite(args.seconds)):
+        raise CliError(f"--seconds must be positive, got {args.seconds}")
+    # Resolve every explicitly named model first so a typo fails before timing.
+    for spec in models:
+        if spec != "talos_reduced":
+            resolve_model(spec)
+    report = run_bench(models, args.seconds, note=lambda s: print(f"note: {s}", file=sys.stderr))
+    if not report["results"]:
+        raise CliError("no benchmark ran (every requested model was skipped)")
+    if args.json:
+        json.dump(report, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(format_table(report))
+    return 0
+
+
+# ------------------------------------------------------------------ info
+def _limit(x: float) -> str:
+    return f"{x:9.3f}" if np.isfinite(x) else f"{'inf' if x > 0 else '-inf':>9}"
+
+
+def model_summary(label: str, path: Path, floating_base: bool = True) -> str:
+    """A readable summary of the model in ``path``."""
+    model = contactgym.Model.from_urdf(str(path), floating_base=floating_base)
+    q0 = model.neutral()
+    com = model.com(q0)
+    lo, hi = model.position_limits()
+    vel, eff = model.velocity_limits(), model.effort_limits()
+    names = model.joint_names
+    frames = model.frame_names
+    out = [
+        f"model {model.name!r} ({label}) from {path.name}",
+        f"  floating base: {'yes (free-flyer, q = [p, quat xyzw, joints])' if model.floating_base else 'no'}",
+        f"  nq = {model.nq}, nv = {model.nv}, joints = {len(names)}, bodies = {len(model.body_names)}, "
+        f"frames = {len(frames)}",
+        f"  mass = {model.mass:.3f} kg",
+        f"  CoM at the neutral configuration (world) = [{com[0]:.4f}, {com[1]:.4f}, {com[2]:.4f}] m",
+        "",
+        f"  joints ({len(names)}), in v order:",
+    ]
+    w = max((len(n) for n in names), default=4)
+    out.append(f"    {'#':>3}  {'name'.ljust(w)}  {'lower':>9}  {'upper':>9}  {'vel':>9}  {'effort':>9}")
+    for k, n in enumerate(names):
+        out.append(f"    {k:3d}  {n.ljust(w)}  {_limit(lo[k])}  {_limit(hi[k])}  {_limit(vel[k])}  {_limit(eff[k])}")
+    out.append("    (position limits in rad or m, velocity in rad/s or m/s, effort in N m or N)")
+    out.append("")
+    out.append(f"  frames ({len(frames)}):")
+    line = "   "
+    for f in frames:
+        if len(line) + len(f) + 1 > 100:
+            out.append(line)
+            line = "   "
+        line += " " + f
+    if line.strip():
+        out.append(line)
+    return "\n".join(out)
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    label, path = resolve_model(args.model)
+    try:
+        print(model_summary(label, path, floating_base=not args.fixed_base))
+    except ValueError as e:
+        raise CliError(str(e)) from e
+    return 0
+
+
+# ------------------------------------------------------------------ main
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="contactgym",
+        description="contactgym: Rust rigid-body dynamics and hierarchical-QP control for a humanoid.",
+    )
+    parser.add_argument("--version", action="version", version=f"contactgym {contactgym.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    info = sub.add_parser("info", help="print a model summary (sizes, mass, joints with limits, frames)")
+    info.add_argument(
+        "model",
+        nargs="?",
+        default="humanoid",
+        help=f"{' or '.join(KNOWN_MODELS)}, or a URDF path (default: humanoid)",
+    )
+    info.add_argument("--fixed-base", action="store_true", help="load without the free-flyer root joint")
+    info.set_defaults(func=cmd_info)
+
+    bench = sub.add_parser("bench", help="time the Rust algorithms (µs per call)")
+    bench.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    bench.add_argument(
+        "--seconds", type=float, default=1.0, help="minimum timed duration of each benchmark (default: 1.0)"
+    )
+    bench.add_argument(
+        "--models",
+        default=",".join(KNOWN_MODELS),
+        help="comma-separated model names or URDF paths (default: humanoid,talos_reduced; "
+        "talos_reduced is skipped with a note if example-robot-data is not installed)",
+    )
+    bench.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``contactgym`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except CliError as e:
+        print(f"contactgym {args.command}: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,96 @@
+"""The ``contactgym`` command line, run as a user runs it (a subprocess)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import contactgym
+
+HUMANOID = Path(__file__).resolve().parent.parent / "models" / "humanoid" / "humanoid.urdf"
+DYNAMICS = {"dynamics.rnea", "dynamics.crba", "dynamics.aba", "dynamics.nle", "dynamics.frame_jacobians"}
+
+
+def cli(*args: str, check: bool = True) -> subprocess.CompletedProcess:
+    """Runs ``python -m contactgym ARGS`` with this interpreter."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "contactgym", *args], capture_output=True, text=True, timeout=300
+    )
+    if check and proc.returncode != 0:
+        raise AssertionError(f"contactgym {' '.join(args)} failed ({proc.returncode}):\n{proc.stderr}")
+    return proc
+
+
+def test_bench_json_schema_and_positive_numbers():
+    proc = cli("bench", "--json", "--seconds", "0.05", "--models", "humanoid")
+    report = json.loads(proc.stdout)  # exactly one JSON document on stdout
+    assert set(report) == {"machine", "results"}
+
+    machine = report["machine"]
+    for key in ("cpu", "cores", "python", "platform", "contactgym"):
+        assert machine[key], key
+    assert machine["contactgym"] == contactgym.__version__
+    assert isinstance(machine["cores"], int) and machine["cores"] >= 1
+
+    results = report["results"]
+    assert {r["name"] for r in results} >= DYNAMICS
+    model = contactgym.Model.from_urdf(str(HUMANOID))
+    for r in results:
+        assert set(r) >= {"name", "model", "size", "mean_us", "median_us", "p99_us", "n"}, r
+        assert isinstance(r["size"], dict) and r["size"], r
+        for k in ("mean_us", "median_us", "p99_us"):
+            assert isinstance(r[k], float) and math.isfinite(r[k]) and r[k] > 0, (r["name"], k, r[k])
+        assert r["median_us"] <= r["p99_us"], r
+        assert isinstance(r["n"], int) and r["n"] >= 100, r
+        if r["name"].startswith("dynamics."):
+            assert r["model"] == "humanoid"
+            assert r["size"]["nq"] == model.nq and r["size"]["nv"] == model.nv
+    (jac,) = [r for r in results if r["name"] == "dynamics.frame_jacobians"]
+    assert jac["size"]["frames"] == len(model.frame_names)
+
+
+def test_bench_table_and_model_by_path():
+    proc = cli("bench", "--seconds", "0.02", "--models", str(HUMANOID))
+    for name in DYNAMICS:
+        assert name in proc.stdout
+    assert "humanoid" in proc.stdout  # the label is the file's stem
+
+
+def test_bench_rejects_bad_input():
+    proc = cli("bench", "--models", "no_such_robot", check=False)
+    assert proc.returncode == 2 and "no_such_robot" in proc.stderr and proc.stdout == ""
+    proc = cli("bench", "--seconds", "0", "--models", "humanoid", check=False)
+    assert proc.returncode == 2 and "--seconds" in proc.stderr
+
+
+def test_bench_dynamics_rejects_bad_urdf(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'>")
+    with pytest.raises(ValueError, match="bad.urdf"):
+        contactgym._core.bench_dynamics(str(bad), "bad", 0.01)
+    with pytest.raises(ValueError, match="seconds"):
+        contactgym._core.bench_dynamics(str(HUMANOID), "humanoid", -1.0)
+
+
+def test_info_prints_the_humanoid_summary():
+    out = cli("info").stdout
+    model = contactgym.Model.from_urdf(str(HUMANOID))
+    assert f"nq = {model.nq}, nv = {model.nv}" in out
+    assert f"mass = {model.mass:.3f} kg" in out
+    lo, hi = model.position_limits()
+    for k, name in enumerate(model.joint_names):
+        line = next(l for l in out.splitlines() if l.split()[1:2] == [name])
+        assert f"{lo[k]:.3f}" in line and f"{hi[k]:.3f}" in line, line
+    for frame in ("l_sole", "r_sole", "l_gripper_pad", "r_gripper_pad", "chest", "head_camera"):
+        assert frame in out.split()
+
+
+def test_info_unknown_model_is_a_clear_error():
+    proc = cli("info", "nowhere.urdf", check=False)
+    assert proc.returncode == 2
+    assert "nowhere.urdf" in proc.stderr and "humanoid" in proc.stderr
