@@ -156,7 +156,10 @@ impl Qp {
             rows: nz,
         }
         .into_csc(nz);
-        let (m0, m1, m2) = (self.zero.rows, self.nonneg.rows, soc_rows.rows);
+        // Without an inequality cone clarabel stops at its initial point,
+        // which ignores P; a vacuous row `0 <= 1` makes it iterate.
+        let vacuous = self.nonneg.rows == 0 && soc_rows.rows == 0;
+        let (m0, m1, m2) = (self.zero.rows, self.nonneg.rows + vacuous as usize, soc_rows.rows);
         let mut a = self.zero.clone();
         a.entries
             .extend(self.nonneg.entries.iter().map(|&(r, c, v)| (r + m0, c, v)));
@@ -166,6 +169,9 @@ impl Qp {
         let a = a.into_csc(nz);
         let mut b = self.zero_b.clone();
         b.extend(&self.nonneg_b);
+        if vacuous {
+            b.push(1.0);
+        }
         b.extend(std::iter::repeat_n(0.0, m2));
         let mut cones = Vec::new();
         if m0 > 0 {
@@ -197,24 +203,18 @@ struct Affine {
 }
 
 impl Affine {
-    /// Null space of the stacked rows `e` (one per row), through `x0`.
+    /// Null space of the stacked rows `e` (one per row), through `x0`: the
+    /// trailing columns of `Q` in the column-pivoted QR `[e^T 0] P = Q R`
+    /// (padded square so that `Q` is complete), rank where
+    /// `|R_ii| > 1e-9 max(1, |e_i|)`.
     fn through(x0: DVector<f64>, e: &[DVector<f64>], n: usize) -> Self {
-        if e.is_empty() {
-            return Self {
-                x0,
-                z: DMatrix::identity(n, n),
-            };
-        }
-        // Pad to at least n rows so that the SVD returns a full V.
-        let rows = e.len().max(n);
-        let m = DMatrix::from_fn(rows, n, |r, c| if r < e.len() { e[r][c] } else { 0.0 });
-        let svd = m.svd(false, true);
-        let v_t = svd.v_t.expect("V was requested");
-        let smax = svd.singular_values.max();
-        let null: Vec<usize> = (0..n)
-            .filter(|&i| svd.singular_values[i] <= 1e-9 * smax.max(f64::MIN_POSITIVE))
-            .collect();
-        let z = DMatrix::from_fn(n, null.len(), |r, c| v_t[(null[c], r)]);
+        let cols = e.len().max(n);
+        let et = DMatrix::from_fn(n, cols, |r, c| if c < e.len() { e[c][r] } else { 0.0 });
+        let tol = 1e-9 * e.iter().map(|v| v.norm()).fold(1.0, f64::max);
+        let qr = et.col_piv_qr();
+        let r = qr.r();
+        let rank = (0..n.min(cols)).take_while(|&i| r[(i, i)].abs() > tol).count();
+        let z = qr.q().columns(rank, n - rank).into_owned();
         Self { x0, z }
     }
 
@@ -240,6 +240,21 @@ pub fn solve(h: &Hierarchy, options: &Options) -> Result<Solution, HqpError> {
     let mut iterations = 0usize;
     let mut status = Status::Optimal;
     for (k, level) in h.levels.iter().enumerate() {
+        let eta2 = options.damping_of(k).powi(2);
+        if eta2 > 0.0 && k > 0 {
+            // Damping is relative to the least-norm point of the levels above,
+            // as in the prioritized inverses of eqs. (7)-(9).
+            match least_norm(h, &fixed, &affine) {
+                Some((xn, it)) => {
+                    affine.x0 = xn;
+                    iterations += it as usize;
+                }
+                None => {
+                    status = Status::NumericalError { level: k };
+                    break;
+                }
+            }
+        }
         let m = level.rows();
         let r = affine.z.ncols();
         let mut qp = Qp::new();
@@ -248,21 +263,20 @@ pub fn solve(h: &Hierarchy, options: &Options) -> Result<Solution, HqpError> {
             let (a, c) = affine.restrict(&level.a.row(i).transpose());
             qp.bound(&a, level.lb[i] - c, level.ub[i] - c, Some(r + i), true);
         }
-        let eta2 = options.damping_of(k).powi(2);
-        let mut p_diag = vec![eta2; r + m + 1];
-        p_diag[r..].fill(0.0);
-        let mut q = vec![0.0; r + m + 1];
         let mut solved = None;
         if eta2 == 0.0 {
+            // Variables (u, w, t): min t with |w| <= t.
+            let mut q = vec![0.0; r + m + 1];
             q[r + m] = 1.0;
-            solved = qp.solve(&p_diag, &q, Some(r));
-            q[r + m] = 0.0;
+            solved = qp.solve(&vec![0.0; r + m + 1], &q, Some(r));
         }
         if solved.is_none() {
-            // Damped, eq. (7): |w|^2 + eta^2 |x - x_{k-1}|^2 = |w|^2 + eta^2 |u|^2;
-            // also the fallback when the cone program fails at its apex (w = 0).
-            p_diag[r..r + m].fill(2.0);
-            solved = qp.solve(&p_diag, &q, None);
+            // Variables (u, w): min 1/2 (|w|^2 + eta^2 |u|^2), the damping of
+            // eq. (7) as |x - x_{k-1}| = |u|; also the fallback when the cone
+            // program fails at its apex (w = 0).
+            let mut p_diag = vec![eta2; r + m];
+            p_diag[r..].fill(1.0);
+            solved = qp.solve(&p_diag, &vec![0.0; r + m], None);
         }
         match solved {
             Some((u, it)) => {
@@ -294,14 +308,9 @@ pub fn solve(h: &Hierarchy, options: &Options) -> Result<Solution, HqpError> {
         affine = Affine::through(x.clone(), &held, n);
     }
     if status == Status::Optimal {
-        // min |x0 + Z u|^2 = |u|^2 + 2 (Z^T x0) u + const.
-        let r = affine.z.ncols();
-        let mut qp = Qp::new();
-        add_fixed(&mut qp, h, &fixed, &affine);
-        let q: Vec<f64> = (affine.z.transpose() * &affine.x0).iter().copied().collect();
-        match qp.solve(&vec![1.0; r], &q, None) {
-            Some((u, it)) => {
-                x = &affine.x0 + &affine.z * DVector::from_column_slice(&u);
+        match least_norm(h, &fixed, &affine) {
+            Some((xn, it)) => {
+                x = xn;
                 iterations += it as usize;
             }
             None => {
@@ -320,6 +329,16 @@ pub fn solve(h: &Hierarchy, options: &Options) -> Result<Solution, HqpError> {
         iterations,
         status,
     })
+}
+
+/// The least-norm point of the levels solved so far: `min |x0 + Z u|^2 =
+/// |u|^2 + 2 (Z^T x0) u + const` under the fixed rows.
+fn least_norm(h: &Hierarchy, fixed: &[Fixed], affine: &Affine) -> Option<(DVector<f64>, u32)> {
+    let mut qp = Qp::new();
+    add_fixed(&mut qp, h, fixed, affine);
+    let q: Vec<f64> = (affine.z.transpose() * &affine.x0).iter().copied().collect();
+    let (u, it) = qp.solve(&vec![1.0; affine.z.ncols()], &q, None)?;
+    Some((&affine.x0 + &affine.z * DVector::from_column_slice(&u), it))
 }
 
 /// Widens the fixed rows that `x` misses (by interior-point round-off) until

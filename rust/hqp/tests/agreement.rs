@@ -6,19 +6,10 @@
 mod common;
 
 use common::{random_hierarchy, Spec};
-use contactgym_hqp::{cascade, ActiveSetSolver, Options, Solution, Status};
+use contactgym_hqp::{cascade, ActiveSetSolver, Options, Status};
 
 /// Relative tolerance on each level's slack norm, times the problem scale.
 const TOL: f64 = 1e-6;
-
-/// Whether a disagreement at level `k` is the reference's: it meets a level
-/// above `k` lexicographically worse than native, beyond round-off (the
-/// interior point holds the levels above only to its tolerance, and an
-/// ill-conditioned hierarchy turns that into room at level `k`).
-fn reference_relaxed(native: &Solution, reference: &Solution, k: usize, scale: f64) -> bool {
-    let (a, b) = (native.slack_norms(), reference.slack_norms());
-    (0..k).any(|j| b[j] > a[j] + 1e-12 * scale && b[j] > 1e3 * a[j])
-}
 
 #[test]
 fn backends_agree_on_random_hierarchies() {
@@ -31,7 +22,6 @@ fn backends_agree_on_random_hierarchies() {
     let mut solver = ActiveSetSolver::new(Options::default());
     let mut worst = 0.0f64;
     let mut failures = Vec::new();
-    let mut excused = Vec::new();
     let mut infeasible_levels = 0;
     let mut total_iterations = 0;
     for seed in 0..count {
@@ -45,7 +35,7 @@ fn backends_agree_on_random_hierarchies() {
             continue;
         }
         if reference.status != Status::Optimal {
-            excused.push(format!("seed {seed}: clarabel status {:?}", reference.status));
+            failures.push(format!("seed {seed}: clarabel status {:?}", reference.status));
             continue;
         }
         let scale = h.scale() * (1.0 + reference.x.amax());
@@ -55,12 +45,7 @@ fn backends_agree_on_random_hierarchies() {
                 infeasible_levels += 1;
             }
             if rel > TOL {
-                let msg = format!("seed {seed} (n {}, level {k}): native {a:.9e} clarabel {b:.9e}", h.n);
-                if reference_relaxed(&native, &reference, k, scale) {
-                    excused.push(msg);
-                } else {
-                    failures.push(msg);
-                }
+                failures.push(format!("seed {seed} (n {}, level {k}): native {a:.9e} clarabel {b:.9e}", h.n));
                 break;
             }
             worst = worst.max(rel);
@@ -68,11 +53,8 @@ fn backends_agree_on_random_hierarchies() {
     }
     println!(
         "{count} hierarchies, {infeasible_levels} infeasible levels, worst relative slack-norm gap {worst:.2e}, \
-         mean native active-set changes {:.1}, {} cases where the reference is the less accurate: {excused:?}",
-        total_iterations as f64 / count as f64,
-        excused.len()
+         mean native active-set changes per cold solve {:.1}",
+        total_iterations as f64 / count as f64
     );
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
-    // The reference may fail or be out-relaxed only on rare ill-conditioned cases.
-    assert!(excused.len() * 200 <= count as usize, "too many reference failures: {excused:?}");
 }
