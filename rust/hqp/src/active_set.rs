@@ -168,11 +168,14 @@ impl Workspace {
         (h.levels[k].lb[i], h.levels[k].ub[i])
     }
 
-    /// Activates every inactive row violated by more than `tol` at `x`
-    /// (held at the bound it violates); returns how many.
-    fn activate_violated(&mut self, h: &Hierarchy, tol: f64) -> usize {
+    /// Activates the inactive rows violated by more than `tol` at `x` (held
+    /// at the bound they violate), at most `budget` of them; returns how many.
+    fn activate_violated(&mut self, h: &Hierarchy, tol: f64, budget: usize) -> usize {
         let mut added = 0;
         for g in 0..self.state.len() {
+            if added == budget {
+                break;
+            }
             if self.state[g] != Activity::Inactive {
                 continue;
             }
@@ -316,7 +319,7 @@ impl Workspace {
         if status.is_none() {
             self.x.copy_from(&self.xs);
             Self::product(h, &self.offset, &self.x, &mut self.ax);
-            let added = self.activate_violated(h, tol);
+            let added = self.activate_violated(h, tol, max_iterations);
             iterations += added;
             if added > 0 {
                 status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });

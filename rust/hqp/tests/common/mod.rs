@@ -1,4 +1,6 @@
 //! Random hierarchies for the property tests.
+// Each test binary uses part of these helpers.
+#![allow(dead_code)]
 
 use contactgym_hqp::{Hierarchy, Level};
 use nalgebra::{DMatrix, DVector};
@@ -88,3 +90,5 @@ pub fn random_hierarchy(seed: u64, spec: Spec) -> Hierarchy {
     }
     Hierarchy::new(n, levels).expect("generated hierarchies are valid")
 }
+
+pub mod moving;
