@@ -1,2 +1,16 @@
 //! Whole-body controller: the stack of tasks and contacts turned into a
-//! hierarchical QP of inverse dynamics (Saab et al., T-RO 2013).
+//! hierarchical QP of inverse dynamics (Saab et al., T-RO 2013), its balance
+//! indicators (ZMP, robustness VI-C), and the options (behaviours) that edit
+//! the stack over time.
+
+pub mod cone;
+pub mod contact;
+pub mod controller;
+pub mod error;
+pub mod indicators;
+pub mod task;
+
+pub use contact::{Contact, ContactPhase, ContactSpec};
+pub use controller::{ControlOutput, ControlStatus, Controller, ControllerParams, LevelKind};
+pub use error::{ControlError, Result};
+pub use task::{Gain, Task, TaskKind};

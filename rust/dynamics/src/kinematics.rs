@@ -174,3 +174,15 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64]) -> Result<DVector<f64>> {
     }
     Ok(out)
 }
+
+/// Placements, velocities and the bias accelerations (zero joint acceleration):
+/// afterwards `jacobian::drift_from_data` and `com::com_drift_from_data` read
+/// the `Jdot v` terms without recomputing the kinematics.
+pub fn forward_kinematics_bias(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+    check_configuration(model, q)?;
+    check::vector("v", v, model.nv)?;
+    placements(model, data, q);
+    velocities(model, data, v);
+    crate::jacobian::zero_acceleration_kinematics(model, data, v);
+    Ok(())
+}

@@ -1,0 +1,761 @@
+//! The controller: one tick turns `(q, v)`, the contacts and the task stack
+//! into the hierarchical QP of inverse dynamics and solves it.
+//!
+//! Variables `x = (qdd, lambda_1, ..., lambda_n)`: the torques are eliminated
+//! through the actuated rows of the dynamics (39),
+//! `tau = A_a qdd + b_a - sum_i (J_i^T W_i)_a lambda_i`, and each contact
+//! wrench is `phi_i = W_i lambda_i` (generator wrenches `W_i`, see
+//! [`crate::contact`]). The levels, strictly ordered as in Sec. V-C:
+//!
+//! 1. (39) the six unactuated rows: `A_u qdd + b_u = sum_i (J_i^T W_i)_u lambda_i`;
+//! 2. (22.i) contact non-motion `J_i qdd = -Jdot_i v - K_d J_i v` (6 rows planar, 3 point);
+//! 3. (38.i) friction-cone positivity `lambda >= 0`, plus `sum lambda_i <= s(t) F_max`
+//!    for contacts whose force is ramping;
+//! 4. (51) torque limits and (52) joint limits
+//!    `q_min <= q + T_S v + T_S^2/2 qdd <= q_max`, `T_S = dt / lambda_s`;
+//! 5. the tasks, one level per priority value (equal priorities share a level, weighted);
+//! 6. (40) the damping `qdd = -K v`.
+//!
+//! The solution is the hierarchy's lexicographic optimum (native active-set
+//! solver, warm-started between ticks). Workspaces are sized per stack shape;
+//! a tick with an unchanged shape does not allocate.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+
+use contactgym_dynamics::jacobian::express;
+use contactgym_dynamics::kinematics::{check_configuration, forward_kinematics_bias, frame_placement};
+use contactgym_dynamics::spatial::{Motion, Se3};
+use contactgym_dynamics::{com, crba, rnea, Data, Model, Reference};
+use contactgym_hqp::{ActiveSetSolver, Hierarchy, Level, Options, Status};
+
+use crate::contact::{Contact, ContactPhase, ContactSpec};
+use crate::error::{finite, ControlError, Result};
+use crate::indicators::{zmp, Robustness};
+use crate::task::{Task, TaskKind, TaskScratch};
+
+/// Tuning of the controller.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerParams {
+    /// Control period (s): the preview of the joint limits (52) uses it.
+    pub dt: f64,
+    /// Gain `K` of the final damping level (40), 1/s.
+    pub damping_gain: f64,
+    /// `lambda_s` of (52): `T_S = dt / lambda_s` (the paper uses 0.1).
+    pub lambda_s: f64,
+    pub torque_limits: bool,
+    pub joint_limits: bool,
+    /// Characteristic length of the robustness criterion (m).
+    pub characteristic_length: f64,
+    /// A constraint level whose slack norm exceeds `slack_tolerance (1 + |rhs|)`
+    /// makes the tick infeasible.
+    pub slack_tolerance: f64,
+    pub hqp: Options,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        ControllerParams {
+            dt: 1e-3,
+            damping_gain: 10.0,
+            lambda_s: 0.1,
+            torque_limits: true,
+            joint_limits: true,
+            characteristic_length: 1.0,
+            slack_tolerance: 1e-6,
+            hqp: Options::default(),
+        }
+    }
+}
+
+/// What a level holds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LevelKind {
+    Dynamics,
+    ContactMotion,
+    ContactForces,
+    Limits,
+    Tasks(i32),
+    Damping,
+}
+
+impl LevelKind {
+    /// Constraint levels must have zero slack for the tick to be feasible.
+    pub fn is_constraint(&self) -> bool {
+        !matches!(self, LevelKind::Tasks(_) | LevelKind::Damping)
+    }
+
+    pub fn name(&self) -> String {
+        match self {
+            LevelKind::Dynamics => "dynamics (39)".into(),
+            LevelKind::ContactMotion => "contact non-motion (22)".into(),
+            LevelKind::ContactForces => "contact forces (38)".into(),
+            LevelKind::Limits => "torque and joint limits (51)-(52)".into(),
+            LevelKind::Tasks(p) => format!("tasks (priority {p})"),
+            LevelKind::Damping => "damping (40)".into(),
+        }
+    }
+}
+
+/// Outcome of a tick.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlStatus {
+    Ok,
+    /// A constraint level could not be met (nonzero slack); the named level.
+    Infeasible { level: String },
+    /// The solver failed numerically on the named level.
+    SolverFailed { level: String },
+    /// The active-set iteration cap was hit.
+    MaxIterations,
+}
+
+/// Results of a tick.
+#[derive(Clone, Debug, Default)]
+pub struct ControlOutput {
+    /// Joint torques (one per actuated joint).
+    pub tau: DVector<f64>,
+    /// Generalized accelerations (nv).
+    pub ddq: DVector<f64>,
+    /// Per contact: the wrench applied by the environment, world axes at the contact origin.
+    pub contact_names: Vec<String>,
+    pub contact_wrenches: Vec<Vector6<f64>>,
+    /// Per contact: the normal force at each vertex and the vertex world positions.
+    pub normal_forces: Vec<Vec<f64>>,
+    pub vertex_positions: Vec<Vec<Vector3<f64>>>,
+    /// Per level: its description and slack norm.
+    pub level_names: Vec<String>,
+    pub slacks: Vec<f64>,
+    pub status: Option<ControlStatus>,
+    pub iterations: usize,
+    /// Wall time of the whole tick (µs).
+    pub tick_time_us: f64,
+    /// ZMP of coplanar contacts (VI-A), if any.
+    pub zmp: Option<Vector3<f64>>,
+    /// Robustness criterion VI-C (0 with no contact interior).
+    pub robustness: f64,
+    /// Base wrench `psi* = A_u qdd + b_u` (base axes).
+    pub base_wrench: Vector6<f64>,
+    /// Controller time at this tick.
+    pub time: f64,
+}
+
+/// Per-contact workspace.
+#[derive(Clone, Debug)]
+struct ContactWork {
+    placement: Se3,
+    jac: DMatrix<f64>,
+    drift: Vector6<f64>,
+    w: DMatrix<f64>,
+    jtw: DMatrix<f64>,
+    col: usize,
+}
+
+/// The whole-body controller.
+pub struct Controller {
+    pub model: Arc<Model>,
+    pub params: ControllerParams,
+    data: Data,
+    tasks: Vec<Task>,
+    contacts: Vec<Contact>,
+    time: f64,
+    // Workspace.
+    b: DVector<f64>,
+    m: DMatrix<f64>,
+    work: Vec<ContactWork>,
+    scratch: TaskScratch,
+    kinds: Vec<LevelKind>,
+    hierarchy: Hierarchy,
+    solver: ActiveSetSolver,
+    robustness: Robustness,
+    generators: Vec<Vector6<f64>>,
+    output: ControlOutput,
+}
+
+impl Controller {
+    /// A controller for a floating-base model with an empty stack.
+    pub fn new(model: Arc<Model>, params: ControllerParams) -> Result<Self> {
+        if !model.floating_base {
+            return Err(ControlError::InvalidValue { name: "model".into(), reason: "the controller needs a floating base".into() });
+        }
+        Self::check_params(&params)?;
+        let (nv, nj) = (model.nv, model.njoints());
+        let data = Data::new(&model);
+        let solver = ActiveSetSolver::new(params.hqp.clone());
+        Ok(Controller {
+            data,
+            tasks: Vec::new(),
+            contacts: Vec::new(),
+            time: 0.0,
+            b: DVector::zeros(nv),
+            m: DMatrix::zeros(nv, nv),
+            work: Vec::new(),
+            scratch: TaskScratch { jac: DMatrix::zeros(6, nv) },
+            kinds: Vec::new(),
+            hierarchy: Hierarchy { n: nv, levels: Vec::new() },
+            solver,
+            robustness: Robustness::default(),
+            generators: Vec::new(),
+            output: ControlOutput { tau: DVector::zeros(nj), ddq: DVector::zeros(nv), ..Default::default() },
+            model,
+            params,
+        })
+    }
+
+    fn check_params(p: &ControllerParams) -> Result<()> {
+        let bad = |name: &str, reason: &str| Err(ControlError::InvalidValue { name: name.into(), reason: reason.into() });
+        if !(p.dt > 0.0 && p.dt.is_finite()) {
+            return bad("dt", "must be > 0");
+        }
+        if !(p.lambda_s > 0.0 && p.lambda_s.is_finite()) {
+            return bad("lambda_s", "must be > 0");
+        }
+        if !(p.damping_gain >= 0.0 && p.damping_gain.is_finite()) {
+            return bad("damping_gain", "must be >= 0");
+        }
+        if !(p.characteristic_length > 0.0) {
+            return bad("characteristic_length", "must be > 0");
+        }
+        Ok(())
+    }
+
+    /// Controller time (s), advanced by `dt` every tick.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn set_time(&mut self, t: f64) {
+        self.time = t;
+    }
+
+    pub fn tasks(&self) -> &[Task] {
+        &self.tasks
+    }
+
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    pub fn output(&self) -> &ControlOutput {
+        &self.output
+    }
+
+    /// Adds a task after validating its frame, dimensions and finiteness.
+    pub fn add_task(&mut self, task: Task) -> Result<()> {
+        if self.tasks.iter().any(|t| t.name == task.name) {
+            return Err(ControlError::Duplicate { what: "task", name: task.name });
+        }
+        self.validate_task(&task)?;
+        self.tasks.push(task);
+        Ok(())
+    }
+
+    fn validate_task(&self, task: &Task) -> Result<()> {
+        let bad = |reason: String| ControlError::InvalidValue { name: format!("task '{}'", task.name), reason };
+        let nframes = self.model.frames.len();
+        if !(task.weight > 0.0 && task.weight.is_finite()) {
+            return Err(bad("weight must be > 0".into()));
+        }
+        match &task.kind {
+            TaskKind::Pose { frame, target, velocity, acceleration, .. } => {
+                if *frame >= nframes {
+                    return Err(bad(format!("frame index {frame} out of range")));
+                }
+                finite(&format!("task '{}' target", task.name), target.rot.as_slice())?;
+                finite(&format!("task '{}' target", task.name), target.trans.as_slice())?;
+                finite(&format!("task '{}' velocity", task.name), velocity.as_slice())?;
+                finite(&format!("task '{}' acceleration", task.name), acceleration.as_slice())?;
+            }
+            TaskKind::Com { target, velocity, acceleration, .. } => {
+                finite(&format!("task '{}' target", task.name), target.as_slice())?;
+                finite(&format!("task '{}' velocity", task.name), velocity.as_slice())?;
+                finite(&format!("task '{}' acceleration", task.name), acceleration.as_slice())?;
+            }
+            TaskKind::Posture { target, mask } => {
+                let nj = self.model.njoints();
+                if target.len() != nj || mask.len() != nj {
+                    return Err(bad(format!("posture target and mask need {nj} entries, got {} and {}", target.len(), mask.len())));
+                }
+                finite(&format!("task '{}' target", task.name), target.as_slice())?;
+            }
+            TaskKind::Gaze { frame, point, image_target } => {
+                if *frame >= nframes {
+                    return Err(bad(format!("frame index {frame} out of range")));
+                }
+                finite(&format!("task '{}' point", task.name), point.as_slice())?;
+                finite(&format!("task '{}' image_target", task.name), image_target.as_slice())?;
+            }
+        }
+        match task.gain {
+            crate::task::Gain::Constant { kp, kd } => {
+                if !(kp >= 0.0 && kp.is_finite()) || kd.is_some_and(|d| !(d >= 0.0 && d.is_finite())) {
+                    return Err(bad("gains must be finite and >= 0".into()));
+                }
+            }
+            crate::task::Gain::Adaptive { l0, linf, beta } => {
+                if ![l0, linf, beta].iter().all(|g| g.is_finite() && *g >= 0.0) {
+                    return Err(bad("adaptive gains must be finite and >= 0".into()));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub fn remove_task(&mut self, name: &str) -> Result<Task> {
+        let i = self.tasks.iter().position(|t| t.name == name).ok_or_else(|| ControlError::UnknownTask(name.into()))?;
+        Ok(self.tasks.remove(i))
+    }
+
+    pub fn has_task(&self, name: &str) -> bool {
+        self.tasks.iter().any(|t| t.name == name)
+    }
+
+    /// Replaces a task's definition (e.g. a new reference), validated.
+    pub fn update_task(&mut self, task: Task) -> Result<()> {
+        self.validate_task(&task)?;
+        let slot = self.tasks.iter_mut().find(|t| t.name == task.name).ok_or_else(|| ControlError::UnknownTask(task.name.clone()))?;
+        *slot = task;
+        Ok(())
+    }
+
+    pub fn task(&self, name: &str) -> Result<&Task> {
+        self.tasks.iter().find(|t| t.name == name).ok_or_else(|| ControlError::UnknownTask(name.into()))
+    }
+
+    /// Adds a contact; its force ramps in from now over `spec.ramp_time`.
+    pub fn add_contact(&mut self, spec: ContactSpec) -> Result<()> {
+        if self.contacts.iter().any(|c| c.spec.name == spec.name) {
+            return Err(ControlError::Duplicate { what: "contact", name: spec.name });
+        }
+        if spec.frame >= self.model.frames.len() {
+            return Err(ControlError::InvalidValue { name: format!("contact '{}'", spec.name), reason: "frame out of range".into() });
+        }
+        spec.validate()?;
+        let phase = if spec.ramp_time > 0.0 { ContactPhase::Establishing { t0: self.time } } else { ContactPhase::Established };
+        self.contacts.push(Contact { spec, phase });
+        Ok(())
+    }
+
+    /// Adds a contact already carrying its full force (initial stance).
+    pub fn add_established_contact(&mut self, spec: ContactSpec) -> Result<()> {
+        self.add_contact(spec)?;
+        if let Some(c) = self.contacts.last_mut() {
+            c.phase = ContactPhase::Established;
+        }
+        Ok(())
+    }
+
+    /// Starts releasing a contact: its force ramps to zero, then it is removed.
+    pub fn remove_contact(&mut self, name: &str) -> Result<()> {
+        let t = self.time;
+        let c = self.contacts.iter_mut().find(|c| c.spec.name == name).ok_or_else(|| ControlError::UnknownContact(name.into()))?;
+        if c.spec.ramp_time > 0.0 {
+            c.phase = ContactPhase::Releasing { t0: t };
+        } else {
+            self.contacts.retain(|c| c.spec.name != name);
+        }
+        Ok(())
+    }
+
+    pub fn has_contact(&self, name: &str) -> bool {
+        self.contacts.iter().any(|c| c.spec.name == name)
+    }
+
+    /// Number of optimisation variables for the current stack.
+    pub fn n_variables(&self) -> usize {
+        self.model.nv + self.contacts.iter().map(|c| c.spec.n_lambda()).sum::<usize>()
+    }
+
+    /// The hierarchy of the last tick (for recording and benchmarks).
+    pub fn hierarchy(&self) -> &Hierarchy {
+        &self.hierarchy
+    }
+
+    /// Rows per level for the current stack, with each level's kind.
+    fn layout(&self) -> Vec<(LevelKind, usize)> {
+        let (nv, nj) = (self.model.nv, self.model.njoints());
+        let mut out = vec![(LevelKind::Dynamics, 6)];
+        if !self.contacts.is_empty() {
+            out.push((LevelKind::ContactMotion, self.contacts.iter().map(|c| c.spec.motion_rows()).sum()));
+            let ramps = self.contacts.iter().filter(|c| c.ramping()).count();
+            out.push((LevelKind::ContactForces, self.contacts.iter().map(|c| c.spec.n_lambda()).sum::<usize>() + ramps));
+        }
+        let limits = if self.params.torque_limits { nj } else { 0 } + if self.params.joint_limits { nj } else { 0 };
+        if limits > 0 {
+            out.push((LevelKind::Limits, limits));
+        }
+        let mut priorities: Vec<i32> = self.tasks.iter().map(|t| t.priority).collect();
+        priorities.sort_unstable();
+        priorities.dedup();
+        for p in priorities {
+            out.push((LevelKind::Tasks(p), self.tasks.iter().filter(|t| t.priority == p).map(|t| t.rows()).sum()));
+        }
+        out.push((LevelKind::Damping, nv));
+        out
+    }
+
+    /// Reallocates the hierarchy and workspaces when the stack shape changed.
+    fn ensure_shape(&mut self) {
+        let layout = self.layout();
+        let n = self.n_variables();
+        let same = self.hierarchy.n == n
+            && self.kinds.len() == layout.len()
+            && self.kinds.iter().zip(&layout).all(|(k, (l, _))| k == l)
+            && self.hierarchy.levels.iter().zip(&layout).all(|(lv, (_, r))| lv.rows() == *r)
+            && self.work.len() == self.contacts.len()
+            && self.work.iter().zip(&self.contacts).all(|(w, c)| w.w.ncols() == c.spec.n_lambda());
+        if same {
+            return;
+        }
+        let nv = self.model.nv;
+        self.kinds = layout.iter().map(|(k, _)| k.clone()).collect();
+        self.hierarchy = Hierarchy {
+            n,
+            levels: layout
+                .iter()
+                .map(|(_, r)| Level::new(DMatrix::zeros(*r, n), DVector::zeros(*r), DVector::zeros(*r)))
+                .collect(),
+        };
+        let mut col = nv;
+        self.work = self
+            .contacts
+            .iter()
+            .map(|c| {
+                let nl = c.spec.n_lambda();
+                let w = ContactWork {
+                    placement: Se3::identity(),
+                    jac: DMatrix::zeros(6, nv),
+                    drift: Vector6::zeros(),
+                    w: DMatrix::zeros(6, nl),
+                    jtw: DMatrix::zeros(nv, nl),
+                    col,
+                };
+                col += nl;
+                w
+            })
+            .collect();
+        let nc = self.contacts.len();
+        self.output.contact_names = self.contacts.iter().map(|c| c.spec.name.clone()).collect();
+        self.output.contact_wrenches = vec![Vector6::zeros(); nc];
+        self.output.normal_forces = self.contacts.iter().map(|c| vec![0.0; c.spec.vertices.len()]).collect();
+        self.output.vertex_positions = self.contacts.iter().map(|c| vec![Vector3::zeros(); c.spec.vertices.len()]).collect();
+        self.output.level_names = self.kinds.iter().map(|k| k.name()).collect();
+        self.output.slacks = vec![0.0; self.kinds.len()];
+        self.generators = vec![Vector6::zeros(); self.contacts.iter().map(|c| c.spec.n_lambda()).sum()];
+    }
+
+    /// Advances contact ramps; completed releases are removed.
+    fn advance_contacts(&mut self) {
+        let t = self.time;
+        let mut done = Vec::new();
+        for c in &mut self.contacts {
+            if c.advance(t) {
+                done.push(c.spec.name.clone());
+            }
+        }
+        if !done.is_empty() {
+            self.contacts.retain(|c| !done.contains(&c.spec.name));
+        }
+    }
+
+    /// One control tick at state `(q, v)`. Advances the controller time by `dt`.
+    pub fn compute(&mut self, q: &[f64], v: &[f64]) -> Result<&ControlOutput> {
+        let start = Instant::now();
+        check_configuration(&self.model, q)?;
+        if v.len() != self.model.nv {
+            return Err(contactgym_dynamics::DynamicsError::Shape { name: "v".into(), expected: self.model.nv, got: v.len() }.into());
+        }
+        finite("v", v)?;
+        self.advance_contacts();
+        self.ensure_shape();
+        self.fill(q, v)?;
+        let sol = self.solver.solve(&self.hierarchy)?;
+        let status = match sol.status {
+            Status::Optimal => None,
+            Status::MaxIterations => Some(ControlStatus::MaxIterations),
+            Status::NumericalError { level } => Some(ControlStatus::SolverFailed { level: self.kinds[level].name() }),
+        };
+        let mut ex = Extract {
+            model: &self.model,
+            params: &self.params,
+            contacts: &self.contacts,
+            work: &self.work,
+            kinds: &self.kinds,
+            hierarchy: &self.hierarchy,
+            b: &self.b,
+            m: &self.m,
+            base: self.data.omi[0],
+            robustness: &mut self.robustness,
+            generators: &mut self.generators,
+            output: &mut self.output,
+        };
+        ex.run(sol, status);
+        self.output.time = self.time;
+        self.time += self.params.dt;
+        self.output.tick_time_us = start.elapsed().as_secs_f64() * 1e6;
+        Ok(&self.output)
+    }
+
+    /// Computes the dynamics terms and writes every level.
+    fn fill(&mut self, q: &[f64], v: &[f64]) -> Result<()> {
+        let model = self.model.clone();
+        let (nv, nj) = (model.nv, model.njoints());
+        self.b.copy_from(rnea::nle(&model, &mut self.data, q, v)?);
+        self.m.copy_from(crba::crba(&model, &mut self.data, q)?);
+        let com_drift = if self.tasks.iter().any(|t| matches!(t.kind, TaskKind::Com { .. })) {
+            com::com_jacobian_and_centroidal(&model, &mut self.data, q)?;
+            forward_kinematics_bias(&model, &mut self.data, q, v)?;
+            com::com_drift_from_data(&model, &self.data)
+        } else {
+            forward_kinematics_bias(&model, &mut self.data, q, v)?;
+            Vector3::zeros()
+        };
+        // Contact Jacobians (world-aligned at the contact origin), drifts, generator wrenches.
+        for (c, w) in self.contacts.iter().zip(self.work.iter_mut()) {
+            let spec = &c.spec;
+            let frame = &model.frames[spec.frame];
+            let placement = frame_placement(&model, &self.data, spec.frame).compose(&spec.offset);
+            w.placement = placement;
+            w.jac.fill(0.0);
+            for &d in &model.bodies[frame.body].support {
+                let col = express(&self.data.jcol[d], &placement, Reference::WorldAligned);
+                for r in 0..3 {
+                    w.jac[(r, d)] = col.lin[r];
+                    w.jac[(3 + r, d)] = col.ang[r];
+                }
+            }
+            let (a, vb) = (self.data.oa[frame.body], self.data.ov[frame.body]);
+            let p = placement.trans;
+            let lin = a.point_velocity(&p) + vb.ang.cross(&vb.point_velocity(&p));
+            w.drift = Vector6::new(lin.x, lin.y, lin.z, a.ang.x, a.ang.y, a.ang.z);
+            for i in 0..spec.vertices.len() {
+                for k in 0..spec.generators {
+                    let col = i * spec.generators + k;
+                    w.w.set_column(col, &spec.generator_wrench(&placement.rot, i, k));
+                }
+            }
+            w.jtw.gemm_tr(1.0, &w.jac, &w.w, 0.0);
+        }
+        let t = self.time;
+        let ts = self.params.dt / self.params.lambda_s;
+        for (lk, kind) in self.kinds.iter().enumerate() {
+            let level = &mut self.hierarchy.levels[lk];
+            level.a.fill(0.0);
+            match kind {
+                LevelKind::Dynamics => {
+                    for r in 0..6 {
+                        for c in 0..nv {
+                            level.a[(r, c)] = self.m[(r, c)];
+                        }
+                        for w in &self.work {
+                            for j in 0..w.w.ncols() {
+                                level.a[(r, w.col + j)] = -w.jtw[(r, j)];
+                            }
+                        }
+                        level.lb[r] = -self.b[r];
+                        level.ub[r] = -self.b[r];
+                    }
+                }
+                LevelKind::ContactMotion => {
+                    let mut row = 0;
+                    for (c, w) in self.contacts.iter().zip(&self.work) {
+                        let vel = &w.jac * DVector::from_column_slice(v);
+                        for r in 0..c.spec.motion_rows() {
+                            for col in 0..nv {
+                                level.a[(row, col)] = w.jac[(r, col)];
+                            }
+                            let rhs = -w.drift[r] - c.spec.kd * vel[r];
+                            level.lb[row] = rhs;
+                            level.ub[row] = rhs;
+                            row += 1;
+                        }
+                    }
+                }
+                LevelKind::ContactForces => {
+                    let mut row = 0;
+                    for w in &self.work {
+                        for j in 0..w.w.ncols() {
+                            level.a[(row, w.col + j)] = 1.0;
+                            level.lb[row] = 0.0;
+                            level.ub[row] = f64::INFINITY;
+                            row += 1;
+                        }
+                    }
+                    for (c, w) in self.contacts.iter().zip(&self.work) {
+                        if c.ramping() {
+                            for j in 0..w.w.ncols() {
+                                level.a[(row, w.col + j)] = 1.0;
+                            }
+                            level.lb[row] = f64::NEG_INFINITY;
+                            level.ub[row] = c.force_scale(t) * c.spec.max_normal_force;
+                            row += 1;
+                        }
+                    }
+                }
+                LevelKind::Limits => {
+                    let mut row = 0;
+                    if self.params.torque_limits {
+                        for j in 0..nj {
+                            let r = 6 + j;
+                            for c in 0..nv {
+                                level.a[(row, c)] = self.m[(r, c)];
+                            }
+                            for w in &self.work {
+                                for k in 0..w.w.ncols() {
+                                    level.a[(row, w.col + k)] = -w.jtw[(r, k)];
+                                }
+                            }
+                            let e = model.bodies[j + 1].effort_limit;
+                            level.lb[row] = -e - self.b[r];
+                            level.ub[row] = e - self.b[r];
+                            row += 1;
+                        }
+                    }
+                    if self.params.joint_limits {
+                        for j in 0..nj {
+                            let body = &model.bodies[j + 1];
+                            let (qj, vj) = (q[body.idx_q], v[body.idx_v]);
+                            level.a[(row, body.idx_v)] = 1.0;
+                            let k = 2.0 / (ts * ts);
+                            let mut lo = (body.lower - qj - ts * vj) * k;
+                            let mut hi = (body.upper - qj - ts * vj) * k;
+                            if lo > hi {
+                                // Only when the state is already beyond both bounds' previews.
+                                let mid = 0.5 * (lo + hi);
+                                lo = mid;
+                                hi = mid;
+                            }
+                            level.lb[row] = if lo.is_nan() { f64::NEG_INFINITY } else { lo };
+                            level.ub[row] = if hi.is_nan() { f64::INFINITY } else { hi };
+                            row += 1;
+                        }
+                    }
+                }
+                LevelKind::Tasks(p) => {
+                    let mut row = 0;
+                    for task in self.tasks.iter().filter(|t| t.priority == *p) {
+                        task.write_rows(&model, &self.data, q, v, &com_drift, &mut self.scratch, &mut level.a, &mut level.lb, row);
+                        for r in row..row + task.rows() {
+                            level.ub[r] = level.lb[r];
+                        }
+                        row += task.rows();
+                    }
+                }
+                LevelKind::Damping => {
+                    for r in 0..nv {
+                        level.a[(r, r)] = 1.0;
+                        level.lb[r] = -self.params.damping_gain * v[r];
+                        level.ub[r] = level.lb[r];
+                    }
+                }
+            }
+        }
+        // Rows with non-finite data (e.g. a target behind the camera) are reported by the HQP validation.
+        Ok(())
+    }
+
+}
+
+/// The fields the extraction of a solution reads and writes (split borrows).
+struct Extract<'a> {
+    model: &'a Model,
+    params: &'a ControllerParams,
+    contacts: &'a [Contact],
+    work: &'a [ContactWork],
+    kinds: &'a [LevelKind],
+    hierarchy: &'a Hierarchy,
+    b: &'a DVector<f64>,
+    m: &'a DMatrix<f64>,
+    base: Se3,
+    robustness: &'a mut Robustness,
+    generators: &'a mut Vec<Vector6<f64>>,
+    output: &'a mut ControlOutput,
+}
+
+impl Extract<'_> {
+    /// Reads torques, forces and indicators from the solution.
+    fn run(&mut self, sol: &contactgym_hqp::Solution, solver_status: Option<ControlStatus>) {
+        let nv = self.model.nv;
+        let x = &sol.x;
+        for i in 0..nv {
+            self.output.ddq[i] = x[i];
+        }
+        // tau = A_a qdd + b_a - sum (J^T W)_a lambda; psi = A_u qdd + b_u.
+        for r in 0..nv {
+            let mut s = self.b[r];
+            for c in 0..nv {
+                s += self.m[(r, c)] * x[c];
+            }
+            if r < 6 {
+                self.output.base_wrench[r] = s;
+                continue;
+            }
+            for w in self.work {
+                for k in 0..w.w.ncols() {
+                    s -= w.jtw[(r, k)] * x[w.col + k];
+                }
+            }
+            self.output.tau[r - 6] = s;
+        }
+        let mut gen = 0;
+        let mut coplanar = true;
+        let first_normal = self.work.first().map(|w| w.placement.rot.column(2).into_owned());
+        for (ci, (c, w)) in self.contacts.iter().zip(self.work).enumerate() {
+            let lam = x.rows(w.col, w.w.ncols());
+            let mut wrench = Vector6::zeros();
+            for j in 0..w.w.ncols() {
+                wrench += w.w.fixed_view::<6, 1>(0, j) * lam[j];
+            }
+            self.output.contact_wrenches[ci] = wrench;
+            let kgen = c.spec.generators;
+            for i in 0..c.spec.vertices.len() {
+                self.output.normal_forces[ci][i] = (0..kgen).map(|k| lam[i * kgen + k]).sum();
+                self.output.vertex_positions[ci][i] = w.placement.act_point(&c.spec.vertices[i]);
+                for k in 0..kgen {
+                    let wr = c.spec.generator_wrench(&w.placement.rot, i, k);
+                    let g = Vector3::new(wr[0], wr[1], wr[2]);
+                    let p = w.placement.act_point(&c.spec.vertices[i]);
+                    let n = p.cross(&g);
+                    self.generators[gen] = Vector6::new(g.x, g.y, g.z, n.x, n.y, n.z);
+                    gen += 1;
+                }
+            }
+            if let Some(n0) = &first_normal {
+                let n = w.placement.rot.column(2);
+                let d0 = n0.dot(&self.work[0].placement.trans);
+                if (n - n0).norm() > 1e-6 || (n0.dot(&w.placement.trans) - d0).abs() > 1e-4 {
+                    coplanar = false;
+                }
+            }
+        }
+        self.output.zmp = if coplanar && !self.contacts.is_empty() {
+            let pts: Vec<Vector3<f64>> = self.output.vertex_positions.iter().flatten().copied().collect();
+            let fs: Vec<f64> = self.output.normal_forces.iter().flatten().copied().collect();
+            zmp(&pts, &fs)
+        } else {
+            None
+        };
+        self.output.robustness =
+            self.robustness.evaluate(self.generators, &self.base, &self.output.base_wrench, self.params.characteristic_length);
+        let mut status = solver_status;
+        for (k, kind) in self.kinds.iter().enumerate() {
+            let w = sol.slacks[k].norm();
+            self.output.slacks[k] = w;
+            if status.is_none() && kind.is_constraint() {
+                let lvl = &self.hierarchy.levels[k];
+                let scale: f64 = lvl.lb.iter().chain(lvl.ub.iter()).filter(|v| v.is_finite()).map(|v| v * v).sum::<f64>().sqrt();
+                if w > self.params.slack_tolerance * (1.0 + scale) {
+                    status = Some(ControlStatus::Infeasible { level: kind.name() });
+                }
+            }
+        }
+        self.output.status = Some(status.unwrap_or(ControlStatus::Ok));
+        self.output.iterations = sol.iterations;
+    }
+}
+
+/// Base twist of `v` as a [`Motion`] (helper for tests and options).
+pub fn base_twist(v: &[f64]) -> Motion {
+    Motion::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]))
+}

@@ -1,0 +1,87 @@
+//! Balance indicators computed every tick: the ZMP of coplanar contacts
+//! (Sec. VI-A, eq. (41)) and the robustness criterion VI-C (eq. (46)).
+//!
+//! Robustness VI-C. The first six rows of the dynamics give the base wrench
+//! `psi* = Abar qdd* + bbar` that only the contacts can produce. With friction
+//! cones every contact force is a non-negative combination of generators, so
+//! the feasible base wrenches form the cone `K = {Jbar^T W lambda, lambda >= 0}`
+//! (no unconstrained part `f_heart`: the projection of (46) is the identity).
+//! The criterion is the signed distance from `psi*` to the closest facet of `K`,
+//! moments divided by a characteristic length `L` (1 m): `min_f a_f . psi*`
+//! over unit facet normals, negative when `psi*` is outside.
+//!
+//! `K` depends on the base placement, but expressed in world axes at the world
+//! origin it only depends on where the contacts are. Its facets are therefore
+//! computed in world coordinates ([`crate::cone::facets`]) when the contacts
+//! change or move (by more than 1 mm), and mapped to base coordinates each tick:
+//! `a_base ~ X^T a_world` for the force map `X` from base to world.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+
+use contactgym_dynamics::spatial::Se3;
+
+/// Centre of pressure of vertex normal forces on one plane (eq. (41)).
+pub fn zmp(points: &[Vector3<f64>], normal_forces: &[f64]) -> Option<Vector3<f64>> {
+    let total: f64 = normal_forces.iter().sum();
+    if !(total > 1e-9) {
+        return None;
+    }
+    let s = points.iter().zip(normal_forces).fold(Vector3::zeros(), |acc, (p, f)| acc + p * *f);
+    Some(s / total)
+}
+
+/// Scaling of a wrench `[f; n]` by the characteristic length: `[f; n / L]`.
+fn scaled(w: &Vector6<f64>, length: f64) -> DVector<f64> {
+    DVector::from_fn(6, |i, _| if i < 3 { w[i] } else { w[i] / length })
+}
+
+/// Force action matrix of `m` (base -> world), 6 x 6.
+fn force_map(m: &Se3) -> Matrix6<f64> {
+    let mut x = Matrix6::zeros();
+    let tx = contactgym_dynamics::spatial::skew(&m.trans);
+    x.fixed_view_mut::<3, 3>(0, 0).copy_from(&m.rot);
+    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&m.rot);
+    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(tx * m.rot));
+    x
+}
+
+/// Cached facets of the contact wrench cone and the robustness criterion.
+#[derive(Clone, Debug, Default)]
+pub struct Robustness {
+    /// Generator wrenches (world axes, world origin) the facets were computed for.
+    key: Vec<Vector6<f64>>,
+    /// Unit facet normals in scaled world coordinates (`None`: empty interior).
+    facets: Option<Vec<DVector<f64>>>,
+    length: f64,
+}
+
+impl Robustness {
+    /// Updates the cached facets if the generator wrenches changed by more than
+    /// the equivalent of 1 mm, then returns the criterion for `psi_base` (the base
+    /// wrench in base axes) with the base at `base`.
+    pub fn evaluate(&mut self, generators: &[Vector6<f64>], base: &Se3, psi_base: &Vector6<f64>, length: f64) -> f64 {
+        let moved = self.key.len() != generators.len()
+            || self.length != length
+            || self.key.iter().zip(generators).any(|(a, b)| (a - b).norm() > 1e-3 * (1.0 + b.norm()));
+        if moved {
+            let g = DMatrix::from_fn(6, generators.len(), |r, c| scaled(&generators[c], length)[r]);
+            self.facets = if generators.is_empty() { None } else { crate::cone::facets(&g, 1e-9) };
+            self.key = generators.to_vec();
+            self.length = length;
+        }
+        let Some(facets) = &self.facets else { return 0.0 };
+        // a_w . S X psi_b = (X^T S a_w) . psi_b; distances in the scaled base coordinates.
+        // Normals in scaled base coordinates: S^-1 X^T S a, with S = diag(1, 1/L).
+        let s = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, 1.0 / length, 1.0 / length, 1.0 / length));
+        let s_inv = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, length, length, length));
+        let map = s_inv * force_map(base).transpose() * s;
+        let psi = Vector6::from_column_slice(scaled(psi_base, length).as_slice());
+        facets
+            .iter()
+            .map(|a| {
+                let nb = map * Vector6::from_column_slice(a.as_slice());
+                nb.dot(&psi) / nb.norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
