@@ -143,30 +143,30 @@ pub struct ControlOutput {
 
 /// Per-contact workspace.
 #[derive(Clone, Debug)]
-struct ContactWork {
-    placement: Se3,
+pub(crate) struct ContactWork {
+    pub(crate) placement: Se3,
     jac: DMatrix<f64>,
     drift: Vector6<f64>,
-    w: DMatrix<f64>,
+    pub(crate) w: DMatrix<f64>,
     jtw: DMatrix<f64>,
-    col: usize,
+    pub(crate) col: usize,
 }
 
 /// The whole-body controller.
 pub struct Controller {
     pub model: Arc<Model>,
     pub params: ControllerParams,
-    data: Data,
-    tasks: Vec<Task>,
-    contacts: Vec<Contact>,
-    time: f64,
+    pub(crate) data: Data,
+    pub(crate) tasks: Vec<Task>,
+    pub(crate) contacts: Vec<Contact>,
+    pub(crate) time: f64,
     // Workspace.
-    b: DVector<f64>,
-    m: DMatrix<f64>,
-    work: Vec<ContactWork>,
+    pub(crate) b: DVector<f64>,
+    pub(crate) m: DMatrix<f64>,
+    pub(crate) work: Vec<ContactWork>,
     scratch: TaskScratch,
-    kinds: Vec<LevelKind>,
-    hierarchy: Hierarchy,
+    pub(crate) kinds: Vec<LevelKind>,
+    pub(crate) hierarchy: Hierarchy,
     solver: ActiveSetSolver,
     robustness: Robustness,
     generators: Vec<Vector6<f64>>,
@@ -467,9 +467,7 @@ impl Controller {
             return Err(contactgym_dynamics::DynamicsError::Shape { name: "v".into(), expected: self.model.nv, got: v.len() }.into());
         }
         finite("v", v)?;
-        self.advance_contacts();
-        self.ensure_shape();
-        self.fill(q, v)?;
+        self.prepare(q, v)?;
         let sol = self.solver.solve(&self.hierarchy)?;
         let status = match sol.status {
             Status::Optimal => None,
@@ -495,6 +493,13 @@ impl Controller {
         self.time += self.params.dt;
         self.output.tick_time_us = start.elapsed().as_secs_f64() * 1e6;
         Ok(&self.output)
+    }
+
+    /// Advances the contact ramps and writes the hierarchy for `(q, v)`.
+    pub(crate) fn prepare(&mut self, q: &[f64], v: &[f64]) -> Result<()> {
+        self.advance_contacts();
+        self.ensure_shape();
+        self.fill(q, v)
     }
 
     /// Computes the dynamics terms and writes every level.

@@ -7,6 +7,7 @@ pub mod cone;
 pub mod contact;
 pub mod controller;
 pub mod error;
+pub mod gauss_formulation;
 pub mod indicators;
 pub mod task;
 
