@@ -23,6 +23,7 @@ pub mod crba;
 pub mod aba;
 pub mod com;
 pub mod gauss;
+pub mod timing;
 mod check;
 
 pub use data::Data;
