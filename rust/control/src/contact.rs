@@ -14,7 +14,12 @@
 //! from 0 to `max_normal_force` over `ramp_time` (a smoothstep), and a released
 //! one ramps it back to 0 before its non-motion constraint is dropped, so the
 //! torques never jump. The non-motion constraint (22) damps the residual
-//! velocity of a contact made while moving: `J_c qdd = -Jdot_c v - K_d J_c v`.
+//! velocity of a contact made while moving: `J_c qdd = -Jdot_c v - K_d J_c v`,
+//! with `K_d` ramping in with the force (a step in `K_d J_c v` would step the
+//! accelerations, hence the torques). Likewise, while the contact is being
+//! established the constraint's right-hand side is blended with the contact
+//! frame's acceleration at the tick of the touch, `(1 - s(t)) a_touch`, so the
+//! hand's deceleration is continuous.
 
 use nalgebra::{Vector3, Vector6};
 
@@ -137,6 +142,9 @@ pub enum ContactPhase {
 pub struct Contact {
     pub spec: ContactSpec,
     pub phase: ContactPhase,
+    /// Acceleration of the contact frame (world-aligned, 6-D) at the tick the
+    /// contact was made, faded out over the ramp (see [`Contact::blend`]).
+    pub initial_acceleration: Option<nalgebra::Vector6<f64>>,
 }
 
 /// `3 s^2 - 2 s^3` on `[0, 1]`.
@@ -153,6 +161,25 @@ impl Contact {
             ContactPhase::Established => 1.0,
             ContactPhase::Establishing { t0 } => ramp(t0),
             ContactPhase::Releasing { t0 } => 1.0 - ramp(t0),
+        }
+    }
+
+    /// Residual-velocity damping at time `t`: it ramps in with the force, so a
+    /// contact made while moving does not step the accelerations.
+    pub fn damping_gain(&self, t: f64) -> f64 {
+        match self.phase {
+            ContactPhase::Establishing { .. } => self.spec.kd * self.force_scale(t),
+            _ => self.spec.kd,
+        }
+    }
+
+    /// Weight `1 - s(t)` of the initial acceleration in the non-motion
+    /// constraint while the contact is being established: the contact frame's
+    /// acceleration goes smoothly from what it was to the non-motion value.
+    pub fn blend(&self, t: f64) -> f64 {
+        match self.phase {
+            ContactPhase::Establishing { .. } => 1.0 - self.force_scale(t),
+            _ => 0.0,
         }
     }
 

@@ -11,10 +11,12 @@
 //! 2. (22.i) contact non-motion `J_i qdd = -Jdot_i v - K_d J_i v` (6 rows planar, 3 point);
 //! 3. (38.i) friction-cone positivity `lambda >= 0`, plus `sum lambda_i <= s(t) F_max`
 //!    for contacts whose force is ramping;
-//! 4. (51) torque limits and (52) joint limits
-//!    `q_min <= q + T_S v + T_S^2/2 qdd <= q_max`, `T_S = dt / lambda_s`;
-//! 5. the tasks, one level per priority value (equal priorities share a level, weighted);
-//! 6. (40) the damping `qdd = -K v`.
+//! 4. (51) torque limits;
+//! 5. (52) joint limits `q_min <= q + T_S v + T_S^2/2 qdd <= q_max`, `T_S = dt / lambda_s`
+//!    (below the torque limits as in the paper: when a joint cannot stop in
+//!    time within the torque bounds, the preview yields, not the actuators);
+//! 6. the tasks, one level per priority value (equal priorities share a level, weighted);
+//! 7. (40) the damping `qdd = -K v`.
 //!
 //! The solution is the hierarchy's lexicographic optimum (native active-set
 //! solver, warm-started between ticks). Workspaces are sized per stack shape;
@@ -76,7 +78,8 @@ pub enum LevelKind {
     Dynamics,
     ContactMotion,
     ContactForces,
-    Limits,
+    TorqueLimits,
+    JointLimits,
     Tasks(i32),
     Damping,
 }
@@ -92,7 +95,8 @@ impl LevelKind {
             LevelKind::Dynamics => "dynamics (39)".into(),
             LevelKind::ContactMotion => "contact non-motion (22)".into(),
             LevelKind::ContactForces => "contact forces (38)".into(),
-            LevelKind::Limits => "torque and joint limits (51)-(52)".into(),
+            LevelKind::TorqueLimits => "torque limits (51)".into(),
+            LevelKind::JointLimits => "joint limits (52)".into(),
             LevelKind::Tasks(p) => format!("tasks (priority {p})"),
             LevelKind::Damping => "damping (40)".into(),
         }
@@ -171,6 +175,11 @@ pub struct Controller {
     robustness: Robustness,
     generators: Vec<Vector6<f64>>,
     output: ControlOutput,
+    // Options (see crate::options).
+    pub(crate) behaviours: Vec<crate::options::Behaviour>,
+    pub(crate) next_option_id: usize,
+    pub(crate) option_events: Vec<(usize, crate::options::OptionEvent)>,
+    pub option_params: crate::options::OptionParams,
 }
 
 impl Controller {
@@ -198,6 +207,10 @@ impl Controller {
             robustness: Robustness::default(),
             generators: Vec::new(),
             output: ControlOutput { tau: DVector::zeros(nj), ddq: DVector::zeros(nv), ..Default::default() },
+            behaviours: Vec::new(),
+            next_option_id: 0,
+            option_events: Vec::new(),
+            option_params: crate::options::OptionParams::default(),
             model,
             params,
         })
@@ -333,7 +346,7 @@ impl Controller {
         }
         spec.validate()?;
         let phase = if spec.ramp_time > 0.0 { ContactPhase::Establishing { t0: self.time } } else { ContactPhase::Established };
-        self.contacts.push(Contact { spec, phase });
+        self.contacts.push(Contact { spec, phase, initial_acceleration: None });
         Ok(())
     }
 
@@ -381,9 +394,11 @@ impl Controller {
             let ramps = self.contacts.iter().filter(|c| c.ramping()).count();
             out.push((LevelKind::ContactForces, self.contacts.iter().map(|c| c.spec.n_lambda()).sum::<usize>() + ramps));
         }
-        let limits = if self.params.torque_limits { nj } else { 0 } + if self.params.joint_limits { nj } else { 0 };
-        if limits > 0 {
-            out.push((LevelKind::Limits, limits));
+        if self.params.torque_limits {
+            out.push((LevelKind::TorqueLimits, nj));
+        }
+        if self.params.joint_limits {
+            out.push((LevelKind::JointLimits, nj));
         }
         let mut priorities: Vec<i32> = self.tasks.iter().map(|t| t.priority).collect();
         priorities.sort_unstable();
@@ -489,6 +504,7 @@ impl Controller {
             output: &mut self.output,
         };
         ex.run(sol, status);
+        self.update_options(q, v);
         self.output.time = self.time;
         self.time += self.params.dt;
         self.output.tick_time_us = start.elapsed().as_secs_f64() * 1e6;
@@ -564,13 +580,17 @@ impl Controller {
                 }
                 LevelKind::ContactMotion => {
                     let mut row = 0;
-                    for (c, w) in self.contacts.iter().zip(&self.work) {
+                    for (c, w) in self.contacts.iter_mut().zip(&self.work) {
                         let vel = &w.jac * DVector::from_column_slice(v);
+                        if matches!(c.phase, ContactPhase::Establishing { .. }) && c.initial_acceleration.is_none() {
+                            c.initial_acceleration = Some(&w.jac * &self.output.ddq + w.drift);
+                        }
+                        let a0 = c.initial_acceleration.unwrap_or_else(Vector6::zeros) * c.blend(t);
                         for r in 0..c.spec.motion_rows() {
                             for col in 0..nv {
                                 level.a[(row, col)] = w.jac[(r, col)];
                             }
-                            let rhs = -w.drift[r] - c.spec.kd * vel[r];
+                            let rhs = -w.drift[r] - c.damping_gain(t) * vel[r] + a0[r];
                             level.lb[row] = rhs;
                             level.ub[row] = rhs;
                             row += 1;
@@ -598,43 +618,38 @@ impl Controller {
                         }
                     }
                 }
-                LevelKind::Limits => {
-                    let mut row = 0;
-                    if self.params.torque_limits {
-                        for j in 0..nj {
-                            let r = 6 + j;
-                            for c in 0..nv {
-                                level.a[(row, c)] = self.m[(r, c)];
-                            }
-                            for w in &self.work {
-                                for k in 0..w.w.ncols() {
-                                    level.a[(row, w.col + k)] = -w.jtw[(r, k)];
-                                }
-                            }
-                            let e = model.bodies[j + 1].effort_limit;
-                            level.lb[row] = -e - self.b[r];
-                            level.ub[row] = e - self.b[r];
-                            row += 1;
+                LevelKind::TorqueLimits => {
+                    for j in 0..nj {
+                        let r = 6 + j;
+                        for c in 0..nv {
+                            level.a[(j, c)] = self.m[(r, c)];
                         }
+                        for w in &self.work {
+                            for k in 0..w.w.ncols() {
+                                level.a[(j, w.col + k)] = -w.jtw[(r, k)];
+                            }
+                        }
+                        let e = model.bodies[j + 1].effort_limit;
+                        level.lb[j] = -e - self.b[r];
+                        level.ub[j] = e - self.b[r];
                     }
-                    if self.params.joint_limits {
-                        for j in 0..nj {
-                            let body = &model.bodies[j + 1];
-                            let (qj, vj) = (q[body.idx_q], v[body.idx_v]);
-                            level.a[(row, body.idx_v)] = 1.0;
-                            let k = 2.0 / (ts * ts);
-                            let mut lo = (body.lower - qj - ts * vj) * k;
-                            let mut hi = (body.upper - qj - ts * vj) * k;
-                            if lo > hi {
-                                // Only when the state is already beyond both bounds' previews.
-                                let mid = 0.5 * (lo + hi);
-                                lo = mid;
-                                hi = mid;
-                            }
-                            level.lb[row] = if lo.is_nan() { f64::NEG_INFINITY } else { lo };
-                            level.ub[row] = if hi.is_nan() { f64::INFINITY } else { hi };
-                            row += 1;
+                }
+                LevelKind::JointLimits => {
+                    let k = 2.0 / (ts * ts);
+                    for j in 0..nj {
+                        let body = &model.bodies[j + 1];
+                        let (qj, vj) = (q[body.idx_q], v[body.idx_v]);
+                        level.a[(j, body.idx_v)] = 1.0;
+                        let mut lo = (body.lower - qj - ts * vj) * k;
+                        let mut hi = (body.upper - qj - ts * vj) * k;
+                        if lo > hi {
+                            // Only when the state is already beyond both bounds' previews.
+                            let mid = 0.5 * (lo + hi);
+                            lo = mid;
+                            hi = mid;
                         }
+                        level.lb[j] = if lo.is_nan() { f64::NEG_INFINITY } else { lo };
+                        level.ub[j] = if hi.is_nan() { f64::INFINITY } else { hi };
                     }
                 }
                 LevelKind::Tasks(p) => {

@@ -94,6 +94,7 @@ impl GaussFormulation {
             let [jtd, jrd] = g.point_jacobians_dot(&mut self.data, &x, &xd, frame.body, &o)?;
             // Body rotation R_k: Jdot_r^global xdot = R_k Jdot_r^local xdot (the R_k-dot term is w x w = 0).
             let rot = w.placement.rot * spec.offset.rot.transpose() * frame.placement.rot.transpose();
+            let a0 = contact.initial_acceleration.unwrap_or_else(nalgebra::Vector6::zeros) * contact.blend(ctrl.time);
             let rows = spec.motion_rows();
             let mut jm = DMatrix::zeros(rows, nx);
             let mut rhs = DVector::zeros(rows);
@@ -104,7 +105,7 @@ impl GaussFormulation {
             for r in 0..rows {
                 let (row, vel, drift) = if r < 3 { (jt.row(r), lin_v[r], lin_d[r]) } else { (jr_global.row(r - 3), ang_v[r - 3], ang_d[r - 3]) };
                 jm.row_mut(r).copy_from(&row);
-                rhs[r] = -drift - spec.kd * vel;
+                rhs[r] = -drift - contact.damping_gain(ctrl.time) * vel + a0[r];
             }
             motion.push((jm, rhs));
         }
@@ -143,7 +144,7 @@ impl GaussFormulation {
                     }
                     Level::equality(a, b)
                 }
-                LevelKind::Limits if ctrl.params.torque_limits => {
+                LevelKind::TorqueLimits => {
                     let nj = model.njoints();
                     let mut level = map_level(tan, &t, &tdot_xd, nv, nx, n);
                     for j in 0..nj {

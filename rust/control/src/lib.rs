@@ -9,9 +9,11 @@ pub mod controller;
 pub mod error;
 pub mod gauss_formulation;
 pub mod indicators;
+pub mod options;
 pub mod task;
 
 pub use contact::{Contact, ContactPhase, ContactSpec};
 pub use controller::{ControlOutput, ControlStatus, Controller, ControllerParams, LevelKind};
 pub use error::{ControlError, Result};
+pub use options::{Behaviour, OptionEvent, OptionKind, OptionParams, OptionPhase};
 pub use task::{Gain, Task, TaskKind};

@@ -95,3 +95,27 @@ pub fn integrate_step(model: &Model, q: &mut DVector<f64>, v: &mut DVector<f64>,
     *v += qdd * dt;
     *q = integrate(model, q.as_slice(), (&*v * dt).as_slice()).unwrap();
 }
+
+/// Scale of a level's right-hand side: the norm of its finite bounds.
+pub fn level_scale(h: &contactgym_hqp::Hierarchy, k: usize) -> f64 {
+    let l = &h.levels[k];
+    l.lb.iter().chain(l.ub.iter()).filter(|x| x.is_finite()).map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Index of the level whose name starts with `prefix`.
+pub fn level_index(out: &contactgym_control::ControlOutput, prefix: &str) -> usize {
+    out.level_names.iter().position(|n| n.starts_with(prefix)).unwrap_or_else(|| panic!("no level '{prefix}' in {:?}", out.level_names))
+}
+
+/// World placement of a frame at `q`.
+pub fn placement(model: &Model, q: &DVector<f64>, frame: &str) -> Se3 {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q.as_slice()).unwrap();
+    frame_placement(model, &data, model.frame_id(frame).unwrap())
+}
+
+/// Centre of mass at `q`.
+pub fn com_at(model: &Model, q: &DVector<f64>) -> Vector3<f64> {
+    let mut data = Data::new(model);
+    com::com(model, &mut data, q.as_slice()).unwrap()
+}

@@ -1,0 +1,143 @@
+//! Options run QP-integrated, with the touch signalled by the test (the
+//! simulator's job in the closed loop): reach -> contact -> three supports,
+//! release, and the convergence events of the other options.
+
+mod common;
+
+use common::{humanoid, integrate_step, standing_configuration, standing_controller};
+use contactgym_control::{ContactSpec, ControlStatus, OptionEvent, OptionKind};
+use contactgym_dynamics::kinematics::{forward_kinematics, frame_placement};
+use contactgym_dynamics::spatial::Se3;
+use contactgym_dynamics::{com, Data};
+use nalgebra::{DVector, Matrix3, Vector3};
+
+/// A pad pose facing a wall whose surface is the plane x = `wall_x` (normal -x).
+fn wall_target(y: f64, z: f64, wall_x: f64) -> Se3 {
+    // Pad z axis (outward normal) along +x; pad x axis up.
+    let rot = Matrix3::new(0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0);
+    Se3::new(rot, Vector3::new(wall_x, y, z))
+}
+
+#[test]
+fn reach_touch_contact_then_release() {
+    let model = humanoid();
+    let mut q = standing_configuration(&model);
+    let mut v = DVector::zeros(model.nv);
+    let mut ctrl = standing_controller(&model, &q);
+    let mut data = Data::new(&model);
+    let pad = model.frame_id("r_gripper_pad").unwrap();
+    let wall_x = 0.5;
+    let mut spec = ContactSpec::rectangle("r_hand", pad, Se3::identity(), 0.05, 0.05, 0.8);
+    spec.ramp_time = 0.1;
+    let reach = ctrl
+        .start_option(OptionKind::Reach { frame: "r_gripper_pad".into(), target: wall_target(-0.25, 1.0, wall_x), approach: 0.1, contact: spec }, 20, 4.0)
+        .unwrap();
+    let mut touched_at: Option<usize> = None;
+    let mut last_tau: Option<DVector<f64>> = None;
+    // Largest torque change between consecutive ticks from 50 ms before the touch on.
+    let mut max_jump = 0.0f64;
+    let mut history: Vec<f64> = Vec::new();
+    for tick in 0..6000 {
+        let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
+        assert_eq!(out.status, Some(ControlStatus::Ok), "tick {tick}: {:?}", out.status);
+        if let Some(prev) = &last_tau {
+            history.push((&out.tau - prev).amax());
+        }
+        last_tau = Some(out.tau.clone());
+        integrate_step(&model, &mut q, &mut v, &out.ddq, ctrl.params.dt);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        let p = frame_placement(&model, &data, pad).trans;
+        if touched_at.is_none() && p.x >= wall_x {
+            ctrl.signal_touch("r_gripper_pad").unwrap();
+            touched_at = Some(tick);
+        }
+        if touched_at.is_some_and(|t0| tick > t0 + 1000) {
+            break;
+        }
+    }
+    let t0 = touched_at.expect("the hand reached the wall");
+    max_jump = history[t0.saturating_sub(50)..].iter().fold(max_jump, |m, x| m.max(*x));
+    let argmax = history.iter().enumerate().skip(t0.saturating_sub(50)).fold((0, 0.0), |b, (i, x)| if *x > b.1 { (i, *x) } else { b });
+    println!("max step at tick {} (touch {t0}): {:?}", argmax.0, &history[argmax.0 - 3..argmax.0 + 3]);
+    let events = ctrl.drain_option_events();
+    assert!(events.contains(&(reach, OptionEvent::Touch)), "events {events:?}");
+    assert!(ctrl.has_contact("r_hand"));
+    // The robot now stands on three contacts, the hand carrying some force after the ramp.
+    let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
+    assert_eq!(out.contact_names.len(), 3);
+    let hand = out.contact_names.iter().position(|n| n == "r_hand").unwrap();
+    println!("touch at tick {t0}; hand wrench {:?}; max torque step {max_jump:.2} N m", out.contact_wrenches[hand].as_slice());
+    assert!(out.normal_forces[hand].iter().all(|f| *f >= -1e-9));
+    // Around the contact transition no torque changes by more than a few N m per 1 ms tick.
+    assert!(max_jump < 5.0, "torque jump {max_jump}");
+    // Release: the contact ramps out and is removed.
+    let rel = ctrl.start_option(OptionKind::Release { contact: "r_hand".into() }, 0, 1.0).unwrap();
+    let mut release_jump = 0.0f64;
+    let (mut max_force_step, mut last_force) = (0.0f64, None::<f64>);
+    for _ in 0..300 {
+        let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
+        assert_eq!(out.status, Some(ControlStatus::Ok));
+        let force: f64 = out.contact_names.iter().position(|n| n == "r_hand").map(|i| out.normal_forces[i].iter().sum()).unwrap_or(0.0);
+        if let Some(f0) = last_force {
+            max_force_step = max_force_step.max((force - f0).abs());
+        }
+        last_force = Some(force);
+        if let Some(prev) = &last_tau {
+            release_jump = release_jump.max((&out.tau - prev).amax());
+        }
+        last_tau = Some(out.tau.clone());
+        integrate_step(&model, &mut q, &mut v, &out.ddq, ctrl.params.dt);
+    }
+    // The hand's force ramps out smoothly; when the contact is finally dropped the
+    // hand passes from the non-motion constraint to the lower tasks, which is a
+    // change of the stack, not of the force (bounded here, reported in the notes).
+    println!("max torque step during the release: {release_jump:.2} N m, max hand force step {max_force_step:.2} N");
+    assert!(max_force_step < 2.0, "hand force step {max_force_step}");
+    assert!(release_jump < 20.0, "torque jump at release {release_jump}");
+    assert!(!ctrl.has_contact("r_hand"));
+    assert!(ctrl.drain_option_events().contains(&(rel, OptionEvent::Converged)));
+}
+
+#[test]
+fn move_com_and_look_at_converge_and_timeouts_fire() {
+    let model = humanoid();
+    let mut q = standing_configuration(&model);
+    let mut v = DVector::zeros(model.nv);
+    let mut ctrl = standing_controller(&model, &q);
+    ctrl.remove_task("com").unwrap();
+    let mut data = Data::new(&model);
+    let c0 = com::com(&model, &mut data, q.as_slice()).unwrap();
+    let mv = ctrl.start_option(OptionKind::MoveCom { target: c0 + Vector3::new(0.02, 0.03, -0.02) }, 10, 3.0).unwrap();
+    let look = ctrl.start_option(OptionKind::LookAt { frame: "head_camera".into(), point: Vector3::new(1.0, 0.5, 1.0) }, 25, 3.0).unwrap();
+    // A pelvis move given too little time times out.
+    let z0 = q[2];
+    let low = ctrl.start_option(OptionKind::LowerPelvis { frame: "base_link".into(), height: z0 - 0.05 }, 28, 0.2).unwrap();
+    let mut events = Vec::new();
+    for _ in 0..3000 {
+        let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
+        integrate_step(&model, &mut q, &mut v, &out.ddq, ctrl.params.dt);
+        events.extend(ctrl.drain_option_events());
+        if events.len() == 3 {
+            break;
+        }
+    }
+    assert!(events.contains(&(mv, OptionEvent::Converged)), "{events:?}");
+    assert!(events.contains(&(look, OptionEvent::Converged)), "{events:?}");
+    assert!(events.contains(&(low, OptionEvent::TimedOut)), "{events:?}");
+    let c = com::com(&model, &mut data, q.as_slice()).unwrap();
+    assert!((c - (c0 + Vector3::new(0.02, 0.03, -0.02))).norm() < 0.011);
+}
+
+#[test]
+fn options_reject_bad_input() {
+    let model = humanoid();
+    let q = standing_configuration(&model);
+    let mut ctrl = standing_controller(&model, &q);
+    assert!(ctrl.start_option(OptionKind::LookAt { frame: "nope".into(), point: Vector3::zeros() }, 25, 1.0).is_err());
+    assert!(ctrl.start_option(OptionKind::MoveCom { target: Vector3::new(f64::NAN, 0.0, 0.0) }, 10, 1.0).is_err());
+    assert!(ctrl.start_option(OptionKind::Release { contact: "nope".into() }, 10, 1.0).is_err());
+    assert!(ctrl.signal_touch("nope").is_err());
+    // Still usable.
+    let v = DVector::zeros(model.nv);
+    assert_eq!(ctrl.compute(q.as_slice(), v.as_slice()).unwrap().status, Some(ControlStatus::Ok));
+}
