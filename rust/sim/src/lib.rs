@@ -1,2 +1,24 @@
 //! The simulated world (rapier): the humanoid as a reduced-coordinate multibody
-//! built from the same `Model` as the controller, scenes, sensing.
+//! built from the same `Model` as the controller, scenes, torque actuation,
+//! contact sensing.
+//!
+//! See `README.md` in this crate for the API tour, conventions and defaults.
+#![doc = include_str!("../README.md")]
+
+mod convert;
+pub mod contact;
+pub mod error;
+mod mesh;
+pub mod params;
+pub mod robot;
+pub mod scene;
+pub mod world;
+
+#[cfg(test)]
+mod tests;
+
+pub use contact::{ContactPoint, Contactee, LinkContact, TouchEvent, TouchKind};
+pub use error::{Result, SimError};
+pub use params::{FrictionModel, SimParams};
+pub use scene::{Param, Scene, Surface, SurfaceShape};
+pub use world::{ExternalForce, SimWorld, StepInfo};

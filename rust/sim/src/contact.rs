@@ -1,0 +1,88 @@
+//! Contact sensing per robot link, from rapier's contact manifolds and solver impulses.
+//!
+//! For every contact point of a robot link that touches (gap `<= touch_distance`, or a
+//! positive normal impulse), the world point, the normal and the force are reported. The
+//! force is the point's total solver impulse over the step (normal + Coulomb friction,
+//! summed over substeps) divided by `dt`; the friction direction is rebuilt from rapier's
+//! deterministic tangent basis (`-n`.orthonormal_vector()). A link's wrench is the sum, as
+//! `[force; moment about the link frame origin]` in world axes.
+
+use nalgebra::{Vector3, Vector6};
+
+/// What a robot link touches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Contactee {
+    /// A scene surface, by index in [`crate::SimWorld::surfaces`].
+    Surface(usize),
+    /// Another link of the robot (self-contact), by model body index.
+    Link(usize),
+}
+
+/// One contact point on a robot link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPoint {
+    /// World contact point (mid-point of the two surfaces' points).
+    pub point: Vector3<f64>,
+    /// Unit normal in world axes, pointing from the other object into this link
+    /// (the direction of the normal force on the link).
+    pub normal: Vector3<f64>,
+    /// Total contact force on the link at this point (normal + friction), world axes, N.
+    pub force: Vector3<f64>,
+    /// Normal component of `force` (>= 0), N.
+    pub normal_force: f64,
+    /// Signed gap (negative = penetration), m.
+    pub distance: f64,
+    pub other: Contactee,
+}
+
+/// The contact state of one robot link after a step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkContact {
+    /// Model body index.
+    pub body: usize,
+    /// At least one touching contact point.
+    pub touching: bool,
+    pub points: Vec<ContactPoint>,
+    /// Total contact wrench on the link, `[force; moment about the link origin]`, world axes.
+    pub wrench: Vector6<f64>,
+    /// Sum of the points' normal forces, N.
+    pub normal_force: f64,
+}
+
+impl LinkContact {
+    pub(crate) fn new(body: usize) -> Self {
+        LinkContact { body, touching: false, points: Vec::with_capacity(16), wrench: Vector6::zeros(), normal_force: 0.0 }
+    }
+
+    pub(crate) fn clear(&mut self) {
+        self.touching = false;
+        self.points.clear();
+        self.wrench = Vector6::zeros();
+        self.normal_force = 0.0;
+    }
+
+    /// The contact force (world axes).
+    pub fn force(&self) -> Vector3<f64> {
+        self.wrench.fixed_rows::<3>(0).into()
+    }
+
+    /// The contact moment about the link origin (world axes).
+    pub fn moment(&self) -> Vector3<f64> {
+        self.wrench.fixed_rows::<3>(3).into()
+    }
+}
+
+/// Whether a touch started or ended during the last step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TouchKind {
+    Started,
+    Ended,
+}
+
+/// A change of the touching state of a (link, contactee) pair during the last step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TouchEvent {
+    pub body: usize,
+    pub other: Contactee,
+    pub kind: TouchKind,
+}
