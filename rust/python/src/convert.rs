@@ -43,3 +43,24 @@ pub fn m3_to_py<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyArray2<f
     Array2::from_shape_fn((3, 3), |(i, j)| m[(i, j)]).into_pyarray(py)
 }
 
+
+/// A 3-vector argument.
+pub fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    let v = vector(obj, name)?;
+    if v.len() != 3 {
+        return Err(PyValueError::new_err(format!("{name} must have 3 entries, got {}", v.len())));
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+/// A 3x3 matrix argument.
+pub fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
+    let arr: numpy::PyArrayLike2<f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|e| PyValueError::new_err(format!("{name} must be a 3x3 matrix or roll-pitch-yaw ({e})")))?;
+    let a = arr.as_array();
+    if a.dim() != (3, 3) {
+        return Err(PyValueError::new_err(format!("{name} must be 3x3, got {:?}", a.dim())));
+    }
+    Ok(Matrix3::from_fn(|i, j| a[(i, j)]))
+}

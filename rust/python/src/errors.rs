@@ -15,3 +15,12 @@ pub fn dynamics(e: DynamicsError) -> PyErr {
         _ => PyValueError::new_err(e.to_string()),
     }
 }
+
+/// Controller errors: all are bad input (a malformed stack or state) except
+/// numerical failures of the dynamics.
+pub fn control(e: contactgym_control::ControlError) -> PyErr {
+    match e {
+        contactgym_control::ControlError::Dynamics(d) => dynamics(d),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}

@@ -6,6 +6,7 @@
 use pyo3::prelude::*;
 
 mod bench;
+mod controller;
 mod convert;
 mod errors;
 mod gauss;
@@ -16,6 +17,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     model::register(m)?;
     gauss::register(m)?;
+    controller::register(m)?;
     bench::register(m)?;
     Ok(())
 }

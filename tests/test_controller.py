@@ -1,0 +1,113 @@
+"""The whole-body controller through the Python bindings: standing
+QP-integrated, an infeasible stack and recovery, options, bad input."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import contactgym
+
+HUMANOID = Path(__file__).resolve().parent.parent / "models" / "humanoid" / "humanoid.urdf"
+
+
+@pytest.fixture(scope="module")
+def model():
+    return contactgym.Model.from_urdf(HUMANOID)
+
+
+def standing_state(model):
+    q = model.neutral()
+    names = model.joint_names
+    for side in "lr":
+        q[7 + names.index(f"{side}_hip_pitch")] = -0.3
+        q[7 + names.index(f"{side}_knee")] = 0.6
+        q[7 + names.index(f"{side}_ankle_pitch")] = -0.3
+    _, sole = model.frame_placement(q, "l_sole")
+    q[2] -= sole[2]
+    return q, np.zeros(model.nv)
+
+
+def standing_controller(model, q):
+    ctrl = contactgym.Controller(model)
+    for side in "lr":
+        ctrl.add_contact(f"{side}_foot", f"{side}_sole", size=(0.22, 0.13), offset=[0.015, 0, 0], established=True)
+    ctrl.add_task("com", "com", priority=10, kp=100.0, target=model.com(q))
+    ctrl.add_task("posture", "posture", priority=30, kp=25.0, target=q[7:])
+    return ctrl
+
+
+def test_standing_carries_the_weight(model):
+    q, v = standing_state(model)
+    ctrl = standing_controller(model, q)
+    for _ in range(200):
+        r = ctrl.compute(q, v)
+        assert r.status == "ok"
+        v = v + r.ddq * ctrl.dt
+        q = model.integrate(q, v * ctrl.dt)
+    r = ctrl.compute(q, v)
+    total = sum(f.sum() for f in r.normal_forces)
+    assert abs(total - model.mass * 9.81) < 1e-6
+    assert all((f >= -1e-9).all() for f in r.normal_forces)
+    assert r.zmp is not None and r.robustness > 0
+    assert r.tau.shape == (30,) and r.contact_wrenches.shape == (2, 6)
+    assert r.level_names[0].startswith("dynamics")
+
+
+def test_infeasible_stack_names_the_level_and_recovers(model):
+    q, v = standing_state(model)
+    ctrl = standing_controller(model, q)
+    # A knee rushing at its lower limit while the foot must not move needs more
+    # torque than the actuators have: the torque-limit level (51) yields, and
+    # the tick reports it by name.
+    k = model.joint_names.index("r_knee")
+    lower, _ = model.position_limits()
+    bad_q, bad_v = q.copy(), v.copy()
+    bad_q[7 + k] = lower[k] + 0.01
+    bad_v[6 + k] = -40.0
+    r = ctrl.compute(bad_q, bad_v)
+    assert r.status == "infeasible"
+    assert r.failing_level == "torque limits (51)"
+    assert r.slacks[r.level_names.index(r.failing_level)] > 1e-3
+    # The next feasible tick is fine again.
+    r = ctrl.compute(q, v)
+    assert r.status == "ok" and r.failing_level is None
+
+
+def test_options_and_events(model):
+    q, v = standing_state(model)
+    ctrl = standing_controller(model, q)
+    oid = ctrl.start_option("look_at", frame="head_camera", point=[1.0, 0.3, 1.0], priority=25, timeout=3.0)
+    events = []
+    for _ in range(3000):
+        r = ctrl.compute(q, v)
+        v = v + r.ddq * ctrl.dt
+        q = model.integrate(q, v * ctrl.dt)
+        events += ctrl.drain_events()
+        if events:
+            break
+    assert events == [(oid, "converged")]
+    assert ctrl.option_status(oid) == "converged"
+
+
+def test_bad_input_raises_value_error(model):
+    q, v = standing_state(model)
+    ctrl = standing_controller(model, q)
+    with pytest.raises(ValueError, match="unknown frame"):
+        ctrl.add_task("h", "pose", frame="no_such_frame", target=[0, 0, 1])
+    with pytest.raises(ValueError, match="target"):
+        ctrl.add_task("h", "pose", frame="r_gripper_pad", target=[0, 0, np.nan])
+    with pytest.raises(ValueError, match="posture"):
+        ctrl.add_task("p2", "posture", target=np.zeros(5))
+    with pytest.raises(ValueError, match="kind"):
+        ctrl.add_task("x", "dance", target=[0, 0, 0])
+    with pytest.raises(ValueError, match=r"v has length|v must"):
+        ctrl.compute(q, np.zeros(3))
+    bad_v = v.copy()
+    bad_v[7] = np.inf
+    with pytest.raises(ValueError, match=r"v\[7\]"):
+        ctrl.compute(q, bad_v)
+    with pytest.raises(ValueError, match="already exists"):
+        ctrl.add_task("com", "com", target=[0, 0, 0.8])
+    # The controller is still usable.
+    assert ctrl.compute(q, v).status == "ok"
