@@ -40,8 +40,3 @@ pub fn rot_from_r(r: Rotation) -> Matrix3<f64> {
 pub fn se3_to_r(m: &Se3) -> Pose {
     Pose::from_parts(vec_to_r(&m.trans), rot_to_r(&m.rot))
 }
-
-#[inline]
-pub fn se3_from_r(p: &Pose) -> Se3 {
-    Se3::new(rot_from_r(p.rotation), vec_from_r(p.translation))
-}

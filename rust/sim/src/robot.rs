@@ -46,7 +46,8 @@ pub struct RobotLayout {
     pub bodies: Vec<RigidBodyHandle>,
     /// Multibody link id of each model body (equal to the body index by construction).
     pub link_ids: Vec<usize>,
-    pub multibody: MultibodyIndex,
+    /// The robot's multibody (`None` for a single-body model: a plain rigid body).
+    pub multibody: Option<MultibodyIndex>,
     /// Colliders of the robot, and the model body each belongs to.
     pub colliders: Vec<ColliderHandle>,
     pub collider_body: Vec<usize>,
@@ -188,15 +189,15 @@ pub(crate) fn build(
         joint_handles.push(h);
     }
 
-    let root_link = *multibodies
-        .rigid_body_link(handles[if nb > 1 { 1 } else { 0 }])
-        .ok_or_else(|| SimError::Model("the robot has no moving body".into()))?;
-    let mb_index = root_link.multibody;
+    if nb == 1 && !model.floating_base {
+        return Err(SimError::Model("a fixed-base model needs at least one joint".into()));
+    }
+    let mb_index = if nb > 1 { multibodies.rigid_body_link(handles[1]).map(|l| l.multibody) } else { None };
     let mut link_ids = vec![0usize; nb];
     for b in 0..nb {
         link_ids[b] = multibodies.rigid_body_link(handles[b]).map(|l| l.id).unwrap_or(0);
     }
-    {
+    if let Some(mb_index) = mb_index {
         let mb = multibodies.get_multibody_mut(mb_index).expect("multibody exists");
         mb.damping_mut().fill(0.0);
         mb.armature_mut().fill(0.0);
@@ -255,7 +256,6 @@ pub(crate) fn build(
             colliders[c].set_active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
         }
     }
-    let _ = joint_handles;
 
     Ok(RobotLayout {
         bodies: handles,

@@ -4,10 +4,10 @@
 use std::sync::Arc;
 
 use contactgym_dynamics::kinematics::forward_kinematics_acc;
-use contactgym_dynamics::spatial::{quat_to_rot, Se3};
+use contactgym_dynamics::spatial::Se3;
 use contactgym_dynamics::{Data, JointKind, Model};
 use ::nalgebra::{DVector, Vector3};
-use rapier3d_f64::math::{Pose, Vector};
+use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::*;
 use rapier3d_f64::utils::OrthonormalBasis;
 
@@ -88,13 +88,16 @@ impl SimWorld {
         let g = params.gravity.map(|g| Vector3::new(g[0], g[1], g[2])).unwrap_or(model.gravity);
         let (world, layout, surfaces) = build_world(&model, scene, &params, &g)?;
         let nb = model.nbodies();
-        let mb = &world.multibody_joints[layout.multibody];
-        let ndofs = mb.ndofs();
-        let expected = if model.floating_base { model.nv } else { model.nv };
-        if ndofs != expected {
-            return Err(SimError::Model(format!("rapier multibody has {ndofs} DoFs, the model {expected}")));
+        let (ndofs, dof_index) = match layout.multibody {
+            Some(i) => {
+                let mb = &world.multibody_joints[i];
+                (mb.ndofs(), (0..nb).map(|b| mb.link(layout.link_ids[b]).map(|l| l.assembly_id()).unwrap_or(0)).collect())
+            }
+            None => (6, vec![0]),
+        };
+        if ndofs != model.nv {
+            return Err(SimError::Model(format!("rapier multibody has {ndofs} DoFs, the model {}", model.nv)));
         }
-        let dof_index = (0..nb).map(|b| mb.link(layout.link_ids[b]).map(|l| l.assembly_id()).unwrap_or(0)).collect();
         let nv = model.nv;
         let mut w = SimWorld {
             data: Data::new(&model),
@@ -310,7 +313,7 @@ impl SimWorld {
         }
 
         // Joint coordinates: two exact displacement passes (to 0, then to the target).
-        {
+        if let Some(mb_index) = mb_index {
             let mb = self.world.multibody_joints.get_multibody_mut(mb_index).expect("robot multibody");
             for pass in 0..2 {
                 self.disp.iter_mut().for_each(|d| *d = 0.0);
@@ -331,15 +334,13 @@ impl SimWorld {
         // and every link's rigid-body velocity for consistency before the first solve.
         forward_kinematics_acc(&model, &mut self.data, q, v, self.zeros_nv.as_slice())
             .map_err(|e| SimError::Model(e.to_string()))?;
-        {
+        if let Some(mb_index) = mb_index {
             let mb = self.world.multibody_joints.get_multibody_mut(mb_index).expect("robot multibody");
             let mut gv = mb.generalized_velocity_mut();
             if fb {
-                let r = self.data.omi[0].rot;
                 let c = self.data.omi[0].act_point(&self.layout.frame_offset[0]);
                 let ov = &self.data.ov[0];
                 let vc = ov.lin + ov.ang.cross(&c);
-                let _ = r;
                 for k in 0..3 {
                     gv[k] = vc[k];
                     gv[3 + k] = ov.ang[k];
@@ -367,8 +368,7 @@ impl SimWorld {
     /// Reads `(q, v)` from rapier into the caches.
     fn read_state(&mut self) {
         let model = &self.model;
-        let mb = &self.world.multibody_joints[self.layout.multibody];
-        let gv = mb.generalized_velocity();
+        let mb = self.layout.multibody.map(|i| &self.world.multibody_joints[i]);
         if model.floating_base {
             let rb = &self.world.bodies[self.layout.bodies[0]];
             let pose = rb.position();
@@ -383,8 +383,14 @@ impl SimWorld {
             self.q[4] = rot.y;
             self.q[5] = rot.z;
             self.q[6] = rot.w;
-            let vc = Vector3::new(gv[0], gv[1], gv[2]);
-            let w = Vector3::new(gv[3], gv[4], gv[5]);
+            // Root CoM velocity and angular velocity, world axes.
+            let (vc, w) = match mb {
+                Some(mb) => {
+                    let gv = mb.generalized_velocity();
+                    (Vector3::new(gv[0], gv[1], gv[2]), Vector3::new(gv[3], gv[4], gv[5]))
+                }
+                None => (vec_from_r(rb.linvel()), vec_from_r(rb.angvel())),
+            };
             let vo = vc - w.cross(&oc);
             let vl = r.tr_mul(&vo);
             let wl = r.tr_mul(&w);
@@ -393,11 +399,14 @@ impl SimWorld {
                 self.v[3 + k] = wl[k];
             }
         }
-        for b in 1..model.nbodies() {
-            let body = &model.bodies[b];
-            let link = mb.link(self.layout.link_ids[b]).expect("link");
-            self.q[body.idx_q] = link.joint().coords()[coord_index(body.kind)];
-            self.v[body.idx_v] = gv[self.dof_index[b]];
+        if let Some(mb) = mb {
+            let gv = mb.generalized_velocity();
+            for b in 1..model.nbodies() {
+                let body = &model.bodies[b];
+                let link = mb.link(self.layout.link_ids[b]).expect("link");
+                self.q[body.idx_q] = link.joint().coords()[coord_index(body.kind)];
+                self.v[body.idx_v] = gv[self.dof_index[b]];
+            }
         }
     }
 
@@ -568,8 +577,6 @@ impl SimWorld {
         self.events.clear();
         let inv_dt = 1.0 / self.params.dt;
         let touch = self.params.touch_distance;
-        let origins: &mut [Vector3<f64>] = &mut [];
-        let _ = origins;
         for pair in self.world.narrow_phase.contact_pairs() {
             let (c1, c2) = (&self.world.colliders[pair.collider1], &self.world.colliders[pair.collider2]);
             let (who1, who2) = (decode(c1.user_data), decode(c2.user_data));
@@ -693,7 +700,5 @@ fn build_world(model: &Arc<Model>, scene: &Scene, params: &SimParams, g: &Vector
         world.colliders.insert(c);
     }
     let layout = robot::build(model, params, &mut world.bodies, &mut world.colliders, &mut world.multibody_joints)?;
-    let _ = Vector::ZERO;
-    let _ = quat_to_rot;
     Ok((world, layout, surfaces))
 }

@@ -63,11 +63,3 @@ pub(crate) fn standing_q(model: &Model, dz: f64) -> DVector<f64> {
     q[2] = 0.815 + dz;
     q
 }
-
-/// Stiff joint PD about `q0` (joint rows only), length nv.
-pub(crate) fn joint_pd(model: &Model, q: &DVector<f64>, v: &DVector<f64>, q0: &DVector<f64>, kp: f64, kd: f64, out: &mut [f64]) {
-    out.iter_mut().for_each(|x| *x = 0.0);
-    for b in &model.bodies[1..] {
-        out[b.idx_v] = -kp * (q[b.idx_q] - q0[b.idx_q]) - kd * v[b.idx_v];
-    }
-}

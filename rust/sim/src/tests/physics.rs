@@ -2,7 +2,6 @@
 
 use contactgym_dynamics::com::com_jacobian_and_centroidal;
 use contactgym_dynamics::kinematics::kinetic_energy;
-use contactgym_dynamics::spatial::quat_to_rot;
 use contactgym_dynamics::{aba::aba, Data};
 use nalgebra::{DVector, Vector3, Vector6};
 

@@ -42,9 +42,8 @@ fn link_velocities_after_a_step_match_the_model_kinematics() {
     w.step(&vec![0.0; model.nv]).unwrap();
     let (q1, v1) = (w.q().clone(), w.v().clone());
     forward_kinematics_acc(&model, &mut data, q1.as_slice(), v1.as_slice(), &vec![0.0; model.nv]).unwrap();
-    // rapier's rigid-body velocities are those of the step's start configuration (one step
-    // before): compare loosely in position but exactly in structure via the angular part
-    // of the previous state instead; the clean check is the generalized-velocity mapping:
+    // rapier's rigid-body velocities are computed at the step's start (one step earlier
+    // than the state read back), so they agree to O(dt).
     let mut worst: f64 = 0.0;
     for b in 0..model.nbodies() {
         let rb = &w.rapier().bodies[w.layout().bodies[b]];
