@@ -44,7 +44,6 @@ struct Workspace {
     d: DVector<f64>,
     ax: DVector<f64>,
     ad: DVector<f64>,
-    rownorm: Vec<f64>,
     solution: Solution,
 }
 
@@ -121,7 +120,6 @@ impl Workspace {
             d: DVector::zeros(h.n),
             ax: DVector::zeros(m),
             ad: DVector::zeros(m),
-            rownorm: vec![0.0; m],
             solution: Solution::zeros(h),
         }
     }
@@ -197,30 +195,34 @@ impl Workspace {
     fn step(&mut self, h: &Hierarchy) -> Option<(usize, Activity, f64)> {
         self.d.copy_from(&self.xs);
         self.d -= &self.x;
+        if self.d.iter().all(|&v| v == 0.0) {
+            return None;
+        }
         Self::product(h, &self.offset, &self.d, &mut self.ad);
         // Rows are compared with the size of the whole move: a component of
         // `a_i d` below round-off of `a_i x` cannot block.
         let dnorm = self.d.norm() + 1e-3 * self.x.norm();
         let mut alpha = 1.0;
         let mut block = None;
-        for g in 0..self.state.len() {
-            if self.state[g] != Activity::Inactive {
-                continue;
-            }
-            let ad = self.ad[g];
-            let thr = 1e-12 * self.rownorm[g] * dnorm;
-            let (lb, ub) = Self::bounds(h, &self.offset, g);
-            let (room, side) = if ad > thr && ub.is_finite() {
-                (ub - self.ax[g], Activity::Upper)
-            } else if ad < -thr && lb.is_finite() {
-                (lb - self.ax[g], Activity::Lower)
-            } else {
-                continue;
-            };
-            let a = (room / ad).max(0.0);
-            if a < alpha {
-                alpha = a;
-                block = Some((g, side, a));
+        for (k, l) in h.levels.iter().enumerate() {
+            for i in 0..l.rows() {
+                let g = self.offset[k] + i;
+                if self.state[g] != Activity::Inactive {
+                    continue;
+                }
+                let ad = self.ad[g];
+                let (room, side) = if ad > 0.0 && l.ub[i].is_finite() {
+                    (l.ub[i] - self.ax[g], Activity::Upper)
+                } else if ad < 0.0 && l.lb[i].is_finite() {
+                    (l.lb[i] - self.ax[g], Activity::Lower)
+                } else {
+                    continue;
+                };
+                let a = (room / ad).max(0.0);
+                if a < alpha && ad.abs() > 1e-12 * l.a.row(i).norm() * dnorm {
+                    alpha = a;
+                    block = Some((g, side, a));
+                }
             }
         }
         if block.is_some() {
@@ -228,7 +230,7 @@ impl Workspace {
             self.ax.axpy(alpha, &self.ad, 1.0);
         } else {
             self.x.copy_from(&self.xs);
-            Self::product(h, &self.offset, &self.x, &mut self.ax);
+            self.ax += &self.ad;
         }
         block
     }
@@ -299,23 +301,19 @@ impl Workspace {
         self.released.fill(0);
         self.kept.fill(false);
         let m = self.state.len();
+        // The scale of the tolerances: max(1, |finite bound|, |active row|).
         let mut scale: f64 = 1.0;
-        for (k, l) in h.levels.iter().enumerate() {
-            for i in 0..l.rows() {
-                let r = l.a.row(i);
-                self.rownorm[self.offset[k] + i] = r.norm();
-                scale = r.iter().fold(scale, |s, v| s.max(v.abs()));
-                for b in [l.lb[i], l.ub[i]] {
-                    if b.is_finite() {
-                        scale = scale.max(b.abs());
-                    }
+        for l in &h.levels {
+            for b in l.lb.iter().chain(l.ub.iter()) {
+                if b.is_finite() {
+                    scale = scale.max(b.abs());
                 }
             }
         }
-        let tol = options.tolerance * scale;
         let max_iterations = options.max_iterations.unwrap_or(10 * (h.n + m) + 10);
         let mut iterations = 0;
         let mut status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
+        let tol = options.tolerance * scale.max(self.hcod.max_row_norm());
         if status.is_none() {
             self.x.copy_from(&self.xs);
             Self::product(h, &self.offset, &self.x, &mut self.ax);

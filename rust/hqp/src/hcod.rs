@@ -25,7 +25,7 @@ use crate::problem::Hierarchy;
 use crate::solution::Activity;
 
 /// `x -> x - beta v (v^T x)`.
-#[inline]
+#[inline(always)]
 fn reflect(beta: f64, v: &[f64], x: &mut [f64]) {
     let s = beta * dot(v, x);
     if s != 0.0 {
@@ -35,9 +35,21 @@ fn reflect(beta: f64, v: &[f64], x: &mut [f64]) {
     }
 }
 
-#[inline]
+/// Dot product with four accumulators, so that the sum vectorizes.
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Turns `x` into the Householder vector `v` (in place) of the reflection
@@ -56,16 +68,16 @@ fn householder(x: &mut [f64]) -> (f64, f64) {
 
 pub(crate) struct Hcod {
     n: usize,
+    /// AVX2 and FMA are available.
+    simd: bool,
     /// Column j is active row j, transformed: `(A Y)^T` column by column.
     w: DMatrix<f64>,
     /// Global index of the row behind each active column.
     pub row: Vec<usize>,
     /// The bound each active column is held at.
     target: Vec<f64>,
-    /// Squared norm of each active row, and its running part outside the
-    /// span of the rows already pivoted.
+    /// Squared norm of each active row.
     sqnorm: Vec<f64>,
-    part: Vec<f64>,
     /// Active columns of level k: `start[k]..start[k + 1]`.
     pub start: Vec<usize>,
     /// Coordinates of level k: `col0[k]..col0[k] + rank[k]`; `col0[p]` is the total rank.
@@ -74,13 +86,14 @@ pub(crate) struct Hcod {
     /// Householder vectors of `Y` (column t acts on coordinates t..n).
     hv: DMatrix<f64>,
     hbeta: Vec<f64>,
-    /// Per level, the Householder QR of `M_k` (column-major, leading dimension
-    /// the level's active count): reflections below and on the diagonal,
-    /// strict upper part of `R_k` above, its diagonal in `rdiag`.
+    /// Per level with dependent rows, the Householder QR of `M_k`
+    /// (column-major, leading dimension the level's active count): reflections
+    /// below and on the diagonal, strict upper part of `R_k` above, its
+    /// diagonal in `rdiag`.
     qr: Vec<Vec<f64>>,
     qbeta: Vec<Vec<f64>>,
     rdiag: Vec<Vec<f64>>,
-    /// Cholesky scratch of the damped normal matrix (eq. 7).
+    /// Cholesky scratch of the damped normal matrix (eq. 7), row-major.
     chol: Vec<f64>,
     /// Coordinates `y = Y^T x` of the last eHQP solution.
     y: Vec<f64>,
@@ -97,13 +110,17 @@ impl Hcod {
     pub fn new(n: usize, rows: &[usize]) -> Self {
         let m: usize = rows.iter().sum();
         let p = rows.len();
+        #[cfg(target_arch = "x86_64")]
+        let simd = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
+        #[cfg(not(target_arch = "x86_64"))]
+        let simd = false;
         Self {
             n,
+            simd,
             w: DMatrix::zeros(n, m),
             row: Vec::with_capacity(m),
             target: Vec::with_capacity(m),
             sqnorm: vec![0.0; m],
-            part: vec![0.0; m],
             start: vec![0; p + 1],
             col0: vec![0; p + 1],
             rank: vec![0; p],
@@ -119,6 +136,11 @@ impl Hcod {
             g: vec![0.0; n],
             c: vec![0.0; m],
         }
+    }
+
+    /// Largest norm of the loaded rows.
+    pub fn max_row_norm(&self) -> f64 {
+        self.sqnorm[..self.row.len()].iter().fold(0.0, |a: f64, &b| a.max(b)).sqrt()
     }
 
     /// Number of levels.
@@ -149,8 +171,8 @@ impl Hcod {
                 };
                 let j = self.row.len();
                 let col = &mut w[j * n..(j + 1) * n];
-                for (c, v) in col.iter_mut().enumerate() {
-                    *v = level.a[(i, c)];
+                for (v, a) in col.iter_mut().zip(level.a.row(i).iter()) {
+                    *v = *a;
                 }
                 self.sqnorm[j] = dot(col, col);
                 self.row.push(g);
@@ -168,13 +190,29 @@ impl Hcod {
         self.row.swap(a, b);
         self.target.swap(a, b);
         self.sqnorm.swap(a, b);
-        self.part.swap(a, b);
     }
 
-    /// Factorizes the loaded rows level by level with row pivoting: a row whose
-    /// part outside the span of the rows before it is below
-    /// `rank_tol * |a_i|` is dependent.
+    /// Factorizes the loaded rows level by level, in order: a row whose part
+    /// outside the span of the rows pivoted before it is below
+    /// `rank_tol * |a_i|` is dependent and moves to the end of its level. Runs the AVX2/FMA build of the kernels
+    /// when the processor has them.
     pub fn factorize(&mut self, rank_tol: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd {
+            // SAFETY: `simd` is set only when AVX2 and FMA were detected.
+            return unsafe { self.factorize_avx2(rank_tol) };
+        }
+        self.factorize_impl(rank_tol)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn factorize_avx2(&mut self, rank_tol: f64) {
+        self.factorize_impl(rank_tol)
+    }
+
+    #[inline(always)]
+    fn factorize_impl(&mut self, rank_tol: f64) {
         let n = self.n;
         let mact = self.row.len();
         let tol2 = rank_tol * rank_tol;
@@ -182,22 +220,19 @@ impl Hcod {
         for k in 0..self.levels() {
             self.col0[k] = t;
             let (s, e) = (self.start[k], self.start[k + 1]);
-            for j in s..e {
-                let col = &self.w.as_slice()[j * n + t..(j + 1) * n];
-                self.part[j] = dot(col, col);
-            }
+            // Columns piv..end are still to be pivoted; end..e are dependent.
             let mut piv = s;
-            while piv < e && t < n {
-                let mut best = None;
-                let mut best_part = 0.0;
-                for j in piv..e {
-                    if self.part[j] > tol2 * self.sqnorm[j] && self.part[j] > best_part {
-                        best = Some(j);
-                        best_part = self.part[j];
-                    }
+            let mut end = e;
+            while piv < end {
+                let col = &mut self.w.as_mut_slice()[piv * n + t..(piv + 1) * n];
+                if t == n || dot(col, col) <= tol2 * self.sqnorm[piv] {
+                    // Dependent on the rows pivoted so far: its part outside their
+                    // span is round-off, set to zero.
+                    col.fill(0.0);
+                    end -= 1;
+                    self.swap_columns(piv, end);
+                    continue;
                 }
-                let Some(b) = best else { break };
-                self.swap_columns(piv, b);
                 let w = self.w.as_mut_slice();
                 let (head, tail) = w.split_at_mut((piv + 1) * n);
                 let pcol = &mut head[piv * n + t..];
@@ -208,13 +243,9 @@ impl Hcod {
                 pcol[0] = alpha;
                 pcol[1..].fill(0.0);
                 for (jj, col) in tail.chunks_exact_mut(n).take(mact - piv - 1).enumerate() {
-                    reflect(beta, v, &mut col[t..]);
                     let j = piv + 1 + jj;
-                    if j < e {
-                        self.part[j] -= col[t] * col[t];
-                        if self.part[j] < 1e-3 * self.sqnorm[j] {
-                            self.part[j] = dot(&col[t + 1..], &col[t + 1..]);
-                        }
+                    if j < end || j >= e {
+                        reflect(beta, v, &mut col[t..]);
                     }
                 }
                 t += 1;
@@ -227,11 +258,17 @@ impl Hcod {
         self.col0[p] = t;
     }
 
-    /// Householder QR of `M_k` into the level's scratch.
+    /// Householder QR of `M_k` into the level's scratch, when the level has
+    /// dependent rows; otherwise `M_k` is square lower-triangular (its rows in
+    /// pivot order) and is used as it is.
+    #[inline(always)]
     fn factorize_level(&mut self, k: usize) {
         let n = self.n;
         let (s, e) = (self.start[k], self.start[k + 1]);
         let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
+        if ma == r {
+            return;
+        }
         let qr = &mut self.qr[k][..ma * r];
         let w = self.w.as_slice();
         for c in 0..r {
@@ -252,7 +289,7 @@ impl Hcod {
     }
 
     /// Entry `(i, j)`, `i < j`, of `R_k` (leading dimension `ma`).
-    #[inline]
+    #[inline(always)]
     fn r_upper(qr: &[f64], ma: usize, i: usize, j: usize) -> f64 {
         qr[j * ma + i]
     }
@@ -267,61 +304,38 @@ impl Hcod {
             let (s, e) = (self.start[k], self.start[k + 1]);
             let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
             let w = self.w.as_slice();
+            // M_k[i][c] = w[(s + i) n + c0 + c].
+            let m = |i: usize, c: usize| w[(s + i) * n + c0 + c];
             for i in 0..ma {
                 let col = &w[(s + i) * n..(s + i) * n + c0];
                 self.c[i] = self.target[s + i] - dot(col, &self.y[..c0]);
             }
-            let qr = &self.qr[k][..ma * r];
             let c = &mut self.c[..ma];
-            for cc in 0..r {
-                reflect(self.qbeta[k][cc], &qr[cc * ma + cc..(cc + 1) * ma], &mut c[cc..]);
-            }
-            let rd = &self.rdiag[k];
             let yk = &mut self.y[c0..c0 + r];
             let eta = damping(k);
             if eta > 0.0 {
-                // (R^T R + eta^2 I) y = R^T d, by Cholesky.
+                // (M^T M + eta^2 I) y = M^T c, by Cholesky (row-major lower L).
                 let l = &mut self.chol[..r * r];
-                for i in 0..r {
-                    for j in 0..=i {
-                        let mut sum = if i == j { eta * eta } else { 0.0 };
-                        for q in 0..=j {
-                            let rqi = if q == i { rd[i] } else { Self::r_upper(qr, ma, q, i) };
-                            let rqj = if q == j { rd[j] } else { Self::r_upper(qr, ma, q, j) };
-                            sum += rqi * rqj;
+                for a in 0..r {
+                    for b in 0..=a {
+                        let mut sum = if a == b { eta * eta } else { 0.0 };
+                        for i in 0..ma {
+                            sum += m(i, a) * m(i, b);
                         }
-                        l[i * r + j] = sum;
+                        l[a * r + b] = sum;
                     }
+                    yk[a] = (0..ma).map(|i| m(i, a) * c[i]).sum();
                 }
                 for j in 0..r {
-                    let mut d = l[j * r + j];
-                    for q in 0..j {
-                        d -= l[j * r + q] * l[j * r + q];
-                    }
-                    let d = d.sqrt();
+                    let d = (l[j * r + j] - dot(&l[j * r..j * r + j], &l[j * r..j * r + j])).sqrt();
                     l[j * r + j] = d;
                     for i in j + 1..r {
-                        let mut v = l[i * r + j];
-                        for q in 0..j {
-                            v -= l[i * r + q] * l[j * r + q];
-                        }
+                        let v = l[i * r + j] - dot(&l[i * r..i * r + j], &l[j * r..j * r + j]);
                         l[i * r + j] = v / d;
                     }
                 }
                 for i in 0..r {
-                    let mut v = 0.0;
-                    for q in 0..=i {
-                        let rqi = if q == i { rd[i] } else { Self::r_upper(qr, ma, q, i) };
-                        v += rqi * c[q];
-                    }
-                    yk[i] = v;
-                }
-                for i in 0..r {
-                    let mut v = yk[i];
-                    for q in 0..i {
-                        v -= l[i * r + q] * yk[q];
-                    }
-                    yk[i] = v / l[i * r + i];
+                    yk[i] = (yk[i] - dot(&l[i * r..i * r + i], &yk[..i])) / l[i * r + i];
                 }
                 for i in (0..r).rev() {
                     let mut v = yk[i];
@@ -330,7 +344,22 @@ impl Hcod {
                     }
                     yk[i] = v / l[i * r + i];
                 }
+            } else if ma == r {
+                // M_k is lower-triangular: forward substitution.
+                for i in 0..r {
+                    let mut v = c[i];
+                    for q in 0..i {
+                        v -= m(i, q) * yk[q];
+                    }
+                    yk[i] = v / m(i, i);
+                }
             } else {
+                // Least squares through M_k = U_k [R_k; 0].
+                let qr = &self.qr[k][..ma * r];
+                for cc in 0..r {
+                    reflect(self.qbeta[k][cc], &qr[cc * ma + cc..(cc + 1) * ma], &mut c[cc..]);
+                }
+                let rd = &self.rdiag[k];
                 for i in (0..r).rev() {
                     let mut v = c[i];
                     for j in i + 1..r {
@@ -379,20 +408,32 @@ impl Hcod {
         for i in (0..k).rev() {
             let (s, e) = (self.start[i], self.start[i + 1]);
             let (ma, r, c0) = (e - s, self.rank[i], self.col0[i]);
-            let qr = &self.qr[i][..ma * r];
-            let rd = &self.rdiag[i];
             let lam = &mut self.lambda[s..e];
-            // R^T u = -g_i, then lambda = U [u; 0].
-            for q in 0..r {
-                let mut v = -self.g[c0 + q];
-                for j in 0..q {
-                    v -= Self::r_upper(qr, ma, j, q) * lam[j];
+            if ma == r {
+                // L^T lambda = -g_i, L = M_i lower-triangular: back substitution.
+                let m = |a: usize, c: usize| w[(s + a) * n + c0 + c];
+                for q in (0..r).rev() {
+                    let mut v = -self.g[c0 + q];
+                    for a in q + 1..r {
+                        v -= m(a, q) * lam[a];
+                    }
+                    lam[q] = v / m(q, q);
                 }
-                lam[q] = v / rd[q];
-            }
-            lam[r..].fill(0.0);
-            for cc in (0..r).rev() {
-                reflect(self.qbeta[i][cc], &qr[cc * ma + cc..(cc + 1) * ma], &mut lam[cc..]);
+            } else {
+                // R^T u = -g_i, then lambda = U [u; 0].
+                let qr = &self.qr[i][..ma * r];
+                let rd = &self.rdiag[i];
+                for q in 0..r {
+                    let mut v = -self.g[c0 + q];
+                    for j in 0..q {
+                        v -= Self::r_upper(qr, ma, j, q) * lam[j];
+                    }
+                    lam[q] = v / rd[q];
+                }
+                lam[r..].fill(0.0);
+                for cc in (0..r).rev() {
+                    reflect(self.qbeta[i][cc], &qr[cc * ma + cc..(cc + 1) * ma], &mut lam[cc..]);
+                }
             }
             for (jj, &lj) in lam.iter().enumerate() {
                 let col = &w[(s + jj) * n..(s + jj) * n + c0];

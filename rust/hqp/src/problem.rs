@@ -65,6 +65,19 @@ impl Level {
     }
 }
 
+/// Whether every entry is finite (`v * 0` is NaN exactly for NaN and +-inf).
+fn all_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0f64; 8];
+    let chunks = v.chunks_exact(8);
+    let tail = chunks.remainder().iter().fold(0.0, |s, x| s + x * 0.0);
+    for c in chunks {
+        for k in 0..8 {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    (acc.iter().sum::<f64>() + tail).is_finite()
+}
+
 /// A strict hierarchy of levels over `n` variables; level 0 has the highest priority.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hierarchy {
@@ -99,18 +112,20 @@ impl Hierarchy {
                     ub: l.ub.len(),
                 });
             }
+            // A vectorized scan; the first culprit (by row) is located only on failure.
+            if !all_finite(l.a.as_slice()) {
+                let (row, col) = (0..l.rows())
+                    .flat_map(|r| (0..self.n).map(move |c| (r, c)))
+                    .find(|&rc| !l.a[rc].is_finite())
+                    .expect("a non-finite entry exists");
+                return Err(HqpError::NonFiniteMatrix {
+                    level,
+                    row,
+                    col,
+                    value: l.a[(row, col)],
+                });
+            }
             for row in 0..l.rows() {
-                for col in 0..self.n {
-                    let value = l.a[(row, col)];
-                    if !value.is_finite() {
-                        return Err(HqpError::NonFiniteMatrix {
-                            level,
-                            row,
-                            col,
-                            value,
-                        });
-                    }
-                }
                 let (lb, ub) = (l.lb[row], l.ub[row]);
                 if lb.is_nan() || ub.is_nan() || lb == f64::INFINITY || ub == f64::NEG_INFINITY {
                     return Err(HqpError::InvalidBound { level, row, lb, ub });

@@ -109,7 +109,8 @@ pub struct Options {
     /// A row is linearly dependent on the rows before it when the norm of its
     /// component outside their span is below `rank_tolerance * |a_i|`.
     pub rank_tolerance: f64,
-    /// Primal and dual sign tests use `tolerance * scale`, see [`Hierarchy::scale`].
+    /// Primal and dual sign tests use `tolerance * scale`, with `scale` the
+    /// largest of 1, the finite bounds and the norms of the active rows.
     pub tolerance: f64,
     /// Clarabel cascade only: relative widening `tau` of the bounds of levels
     /// already solved, see [`crate::cascade`].
