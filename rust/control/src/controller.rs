@@ -636,18 +636,26 @@ impl Controller {
                 }
                 LevelKind::JointLimits => {
                     let k = 2.0 / (ts * ts);
+                    let dt = self.params.dt;
+                    // One-tick bound: the next position stays inside for the semi-implicit Euler
+                    // step (q + dt v + dt^2 qdd) and the exact constant-acceleration one
+                    // (q + dt v + dt^2/2 qdd). The preview (52) alone is an underdamped
+                    // second-order law (zeta = 1/sqrt 2) that overshoots the limit.
+                    let step = |e: f64| (e / (dt * dt)).min(2.0 * e / (dt * dt));
                     for j in 0..nj {
                         let body = &model.bodies[j + 1];
                         let (qj, vj) = (q[body.idx_q], v[body.idx_v]);
                         level.a[(j, body.idx_v)] = 1.0;
-                        let mut lo = (body.lower - qj - ts * vj) * k;
-                        let mut hi = (body.upper - qj - ts * vj) * k;
-                        if lo > hi {
-                            // Only when the state is already beyond both bounds' previews.
-                            let mid = 0.5 * (lo + hi);
-                            lo = mid;
-                            hi = mid;
-                        }
+                        let (lo1, hi1) = (-step(qj + dt * vj - body.lower), step(body.upper - qj - dt * vj));
+                        let (lo, hi) = if lo1 <= hi1 {
+                            // The preview interval, moved into the one-tick interval when they are disjoint.
+                            (((body.lower - qj - ts * vj) * k).max(lo1).min(hi1), ((body.upper - qj - ts * vj) * k).min(hi1).max(lo1))
+                        } else {
+                            // The one-tick interval is empty (lower == upper, or a joint
+                            // overrunning more than its whole range within one tick).
+                            let mid = 0.5 * (lo1 + hi1);
+                            (mid, mid)
+                        };
                         level.lb[j] = if lo.is_nan() { f64::NEG_INFINITY } else { lo };
                         level.ub[j] = if hi.is_nan() { f64::INFINITY } else { hi };
                     }
