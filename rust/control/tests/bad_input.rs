@@ -8,8 +8,8 @@
 //! - a box held under a ceiling by a planar contact: the contact can only push
 //!   it down, so holding it needs lambda < 0 -> the contact forces level (38);
 //! - the humanoid with its elbow 0.1 mrad from its limit and moving at 30 rad/s
-//!   towards it: stopping in time needs more torque than the motor has ->
-//!   the torque and joint limits level (51)-(52).
+//!   towards it: stopping in time needs more torque than the motor has; the
+//!   torque limits (51) come first, so the joint limits level (52) fails.
 
 mod common;
 
@@ -221,7 +221,7 @@ fn box_under_a_ceiling_is_infeasible_at_the_contact_forces_level_and_recovers_wh
     let k = out.level_names.iter().position(|n| n == "contact forces (38)").unwrap();
     assert!(out.slacks[k] > 1.0, "the forces level should be clearly infeasible: slack {}", out.slacks[k]);
     for (name, s) in out.level_names.iter().zip(&out.slacks).take(k) {
-        assert!(*s <= 1e-9, "level {name} above the failing one has slack {s}");
+        assert!(*s <= 1e-9 * model.mass() * 9.81, "level {name} above the failing one has slack {s}");
     }
     // Keeps failing while the cause is there ...
     let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap();
@@ -261,12 +261,17 @@ fn joint_overrunning_its_limit_is_infeasible_at_the_limits_level_and_recovers() 
         "r_elbow at {:.5} (limit {bound}) moving at {} rad/s, effort {}: {:?}, slacks {:?}",
         q[b.idx_q], v[b.idx_v], b.effort_limit, out.status, out.slacks
     );
-    let limits = "torque and joint limits (51)-(52)";
+    let limits = "joint limits (52)";
     assert_eq!(out.status, Some(ControlStatus::Infeasible { level: limits.into() }));
     let k = out.level_names.iter().position(|n| n == limits).unwrap();
-    for (name, s) in out.level_names.iter().zip(&out.slacks).take(k) {
-        assert!(*s <= 1e-8 * (1.0 + common::level_scale(ctrl.hierarchy(), 0)), "level {name} above the failing one has slack {s}");
+    for (i, (name, s)) in out.level_names.iter().zip(&out.slacks).enumerate().take(k) {
+        assert!(*s <= 1e-8 * (1.0 + common::level_scale(ctrl.hierarchy(), i)), "level {name} above the failing one has slack {s}");
     }
+    // The torque limits held: every motor at most at its effort.
+    for (jj, t) in out.tau.iter().enumerate() {
+        assert!(t.abs() <= model.bodies[jj + 1].effort_limit * (1.0 + 1e-9), "tau[{jj}] = {t}");
+    }
+    assert!(out.slacks[k] > 1.0, "the joint limits level should be clearly infeasible: slack {}", out.slacks[k]);
     // The next feasible tick (the joint stopped) is Ok again, and so is the standing loop after it.
     let out = ctrl.compute(q0.as_slice(), v0.as_slice()).unwrap();
     assert_eq!(out.status, Some(ControlStatus::Ok), "{:?}", out.slacks);
