@@ -271,3 +271,4 @@ fn explore_aba_bias() {
         }
     }
 }
+
