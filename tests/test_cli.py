@@ -14,6 +14,7 @@ import contactgym
 
 HUMANOID = Path(__file__).resolve().parent.parent / "models" / "humanoid" / "humanoid.urdf"
 DYNAMICS = {"dynamics.rnea", "dynamics.crba", "dynamics.aba", "dynamics.nle", "dynamics.frame_jacobians"}
+HQP = {"hqp.active_set.cold", "hqp.active_set.warm", "hqp.clarabel"}
 
 
 def cli(*args: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -38,7 +39,7 @@ def test_bench_json_schema_and_positive_numbers():
     assert isinstance(machine["cores"], int) and machine["cores"] >= 1
 
     results = report["results"]
-    assert {r["name"] for r in results} >= DYNAMICS
+    assert {r["name"] for r in results} >= DYNAMICS | HQP
     model = contactgym.Model.from_urdf(str(HUMANOID))
     for r in results:
         assert set(r) >= {"name", "model", "size", "mean_us", "median_us", "p99_us", "n"}, r
@@ -46,16 +47,20 @@ def test_bench_json_schema_and_positive_numbers():
         for k in ("mean_us", "median_us", "p99_us"):
             assert isinstance(r[k], float) and math.isfinite(r[k]) and r[k] > 0, (r["name"], k, r[k])
         assert r["median_us"] <= r["p99_us"], r
-        assert isinstance(r["n"], int) and r["n"] >= 100, r
+        assert isinstance(r["n"], int) and r["n"] >= 1, r
         if r["name"].startswith("dynamics."):
-            assert r["model"] == "humanoid"
+            assert r["model"] == "humanoid" and r["n"] >= 100
             assert r["size"]["nq"] == model.nq and r["size"]["nv"] == model.nv
+        else:
+            assert r["name"] in HQP, r
+            assert set(r["size"]) == {"n", "levels", "equalities", "inequalities"}, r
+            assert r["size"]["n"] > 0 and r["size"]["levels"] > 0, r
     (jac,) = [r for r in results if r["name"] == "dynamics.frame_jacobians"]
     assert jac["size"]["frames"] == len(model.frame_names)
 
 
 def test_bench_table_and_model_by_path():
-    proc = cli("bench", "--seconds", "0.02", "--models", str(HUMANOID))
+    proc = cli("bench", "--seconds", "0.02", "--models", str(HUMANOID), "--suites", "dynamics")
     for name in DYNAMICS:
         assert name in proc.stdout
     assert "humanoid" in proc.stdout  # the label is the file's stem
@@ -66,6 +71,8 @@ def test_bench_rejects_bad_input():
     assert proc.returncode == 2 and "no_such_robot" in proc.stderr and proc.stdout == ""
     proc = cli("bench", "--seconds", "0", "--models", "humanoid", check=False)
     assert proc.returncode == 2 and "--seconds" in proc.stderr
+    proc = cli("bench", "--suites", "dynamics,physics", check=False)
+    assert proc.returncode == 2 and "physics" in proc.stderr
 
 
 def test_bench_dynamics_rejects_bad_urdf(tmp_path):
@@ -75,6 +82,8 @@ def test_bench_dynamics_rejects_bad_urdf(tmp_path):
         contactgym._core.bench_dynamics(str(bad), "bad", 0.01)
     with pytest.raises(ValueError, match="seconds"):
         contactgym._core.bench_dynamics(str(HUMANOID), "humanoid", -1.0)
+    with pytest.raises(ValueError, match="corpus"):
+        contactgym._core.bench_hqp(str(tmp_path / "missing"), 0.01)
 
 
 def test_info_prints_the_humanoid_summary():

@@ -6,13 +6,17 @@ Subcommands:
     Prints a summary of a robot model: name, sizes, mass, centre of mass, every
     joint with its limits, and the frames.
 
-``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced]``
+``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced] [--suites dynamics,hqp]``
     Times the Rust algorithms (GIL released, per-call wall clock) and prints a
     table, or with ``--json`` exactly one JSON object on stdout::
 
         {"machine": {...}, "results": [{"name": "dynamics.rnea", "model": "humanoid",
          "size": {"nq": 37, "nv": 36, ...}, "mean_us": ..., "median_us": ...,
          "p99_us": ..., "n": ...}, ...]}
+
+The ``dynamics`` suite runs on each model; the ``hqp`` suite runs on the
+stored corpus of controller-shaped hierarchies (``rust/hqp/benches/data`` in
+the repository, or ``$CONTACTGYM_HQP_CORPUS``).
 
 ``MODEL`` is ``humanoid`` (this project's ``models/humanoid/humanoid.urdf``),
 ``talos_reduced`` (from the ``example-robot-data`` package, if installed), or a
@@ -38,6 +42,8 @@ from contactgym import _core
 
 #: Models known by name; anything else given as MODEL is read as a URDF path.
 KNOWN_MODELS = ("humanoid", "talos_reduced")
+#: Benchmark suites of ``contactgym bench``.
+SUITES = ("dynamics", "hqp")
 
 _TALOS_IN_PACKAGE = "cmeel.prefix/share/example-robot-data/robots/talos_data/robots/talos_reduced.urdf"
 
@@ -80,6 +86,24 @@ def talos_urdf() -> Path | None:
             if p.is_file():
                 return p
     return None
+
+
+def hqp_corpus_dir() -> Path:
+    """Directory of the HQP benchmark corpus (``*.json`` hierarchies).
+
+    ``$CONTACTGYM_HQP_CORPUS`` when set, else ``rust/hqp/benches/data`` in the
+    source tree next to the package.
+    """
+    if os.environ.get("CONTACTGYM_HQP_CORPUS"):
+        p = Path(os.environ["CONTACTGYM_HQP_CORPUS"])
+    else:
+        p = Path(__file__).resolve().parents[2] / "rust" / "hqp" / "benches" / "data"
+    if not p.is_dir():
+        raise CliError(
+            f"HQP benchmark corpus not found at {p}; run from a source checkout, "
+            "set CONTACTGYM_HQP_CORPUS, or leave hqp out of --suites"
+        )
+    return p
 
 
 def resolve_model(spec: str) -> tuple[str, Path]:
@@ -137,22 +161,33 @@ def machine_info() -> dict:
 
 
 # ------------------------------------------------------------------ bench
-def run_bench(models: Sequence[str], seconds: float, note: Callable[[str], None]) -> dict:
-    """Runs every benchmark on every model; returns the DESIGN.md JSON object.
+def run_bench(
+    models: Sequence[str], seconds: float, note: Callable[[str], None], suites: Sequence[str] = SUITES
+) -> dict:
+    """Runs the benchmark ``suites`` (the dynamics one on every model); returns
+    the DESIGN.md JSON object.
 
     ``note`` receives human-readable remarks (skipped models); they never go to
-    the JSON output. Raises CliError for an unknown model or a bad URDF.
+    the JSON output. Raises CliError for an unknown model, a bad URDF or an
+    unreadable corpus.
     """
     results: list[dict] = []
-    for spec in models:
-        if spec == "talos_reduced" and talos_urdf() is None:
-            note("skipping talos_reduced: the example-robot-data package is not installed")
-            continue
-        label, path = resolve_model(spec)
-        try:
-            results.extend(_core.bench_dynamics(str(path), label, seconds))
-        except ValueError as e:
-            raise CliError(str(e)) from e
+    try:
+        if "dynamics" in suites:
+            for spec in models:
+                if spec == "talos_reduced" and talos_urdf() is None:
+                    note("skipping talos_reduced: the example-robot-data package is not installed")
+                    continue
+                label, path = resolve_model(spec)
+                results.extend(_core.bench_dynamics(str(path), label, seconds))
+        if "hqp" in suites:
+            corpus = hqp_corpus_dir()
+            found = _core.bench_hqp(str(corpus), seconds)
+            if not found:
+                note(f"the HQP corpus {corpus} holds no *.json problem")
+            results.extend(found)
+    except ValueError as e:
+        raise CliError(str(e)) from e
     return {"machine": machine_info(), "results": results}
 
 
@@ -192,15 +227,22 @@ def format_table(report: dict) -> str:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     models = [m.strip() for m in args.models.split(",") if m.strip()]
-    if not models:
+    suites = [x.strip() for x in args.suites.split(",") if x.strip()]
+    unknown = [x for x in suites if x not in SUITES]
+    if unknown or not suites:
+        raise CliError(f"--suites takes a comma-separated subset of {','.join(SUITES)}, got {args.suites!r}")
+    if "dynamics" in suites and not models:
         raise CliError("--models needs at least one model")
     if not (args.seconds > 0 and np.isfinite(args.seconds)):
         raise CliError(f"--seconds must be positive, got {args.seconds}")
     # Resolve every explicitly named model first so a typo fails before timing.
-    for spec in models:
-        if spec != "talos_reduced":
-            resolve_model(spec)
-    report = run_bench(models, args.seconds, note=lambda s: print(f"note: {s}", file=sys.stderr))
+    if "dynamics" in suites:
+        for spec in models:
+            if spec != "talos_reduced":
+                resolve_model(spec)
+    if "hqp" in suites:
+        hqp_corpus_dir()
+    report = run_bench(models, args.seconds, note=lambda s: print(f"note: {s}", file=sys.stderr), suites=suites)
     if not report["results"]:
         raise CliError("no benchmark ran (every requested model was skipped)")
     if args.json:
@@ -281,7 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("--fixed-base", action="store_true", help="load without the free-flyer root joint")
     info.set_defaults(func=cmd_info)
 
-    bench = sub.add_parser("bench", help="time the Rust algorithms (µs per call)")
+    bench = sub.add_parser("bench", help="time the Rust algorithms and the HQP solvers (µs per call)")
     bench.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     bench.add_argument(
         "--seconds", type=float, default=1.0, help="minimum timed duration of each benchmark (default: 1.0)"
@@ -289,8 +331,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--models",
         default=",".join(KNOWN_MODELS),
-        help="comma-separated model names or URDF paths (default: humanoid,talos_reduced; "
-        "talos_reduced is skipped with a note if example-robot-data is not installed)",
+        help="comma-separated model names or URDF paths for the dynamics suite (default: "
+        "humanoid,talos_reduced; talos_reduced is skipped with a note if example-robot-data is not installed)",
+    )
+    bench.add_argument(
+        "--suites",
+        default=",".join(SUITES),
+        help="comma-separated benchmark suites: dynamics (per model), hqp (the stored corpus); default: all",
     )
     bench.set_defaults(func=cmd_bench)
     return parser

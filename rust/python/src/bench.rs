@@ -1,24 +1,33 @@
-//! Timing entry points for `contactgym bench` (`_core.bench_dynamics`, ...).
+//! Timing entry points for `contactgym bench`: `_core.bench_dynamics` and
+//! `_core.bench_hqp`.
 //!
-//! Each function times Rust calls with [`contactgym_dynamics::timing::time`]
-//! with the GIL released, and returns one dict per benchmark in the format of
-//! DESIGN.md: `{"name", "model", "size", "mean_us", "median_us", "p99_us", "n"}`.
+//! Both time Rust calls with the GIL released and return one dict per benchmark
+//! in the format of DESIGN.md: `{"name", "model", "size", "mean_us",
+//! "median_us", "p99_us", "n"}`. The dynamics use
+//! [`contactgym_dynamics::timing::time`]; the HQP uses the corpus timing of
+//! [`contactgym_hqp::corpus::bench_corpus`].
 
 use contactgym_dynamics::timing::{self, Timing};
 use contactgym_dynamics::{aba, crba, jacobian, kinematics, rnea, Data, Model, Reference};
+use contactgym_hqp::corpus::{self, CorpusProblem};
+use contactgym_hqp::{cascade, ActiveSetSolver, Options};
 use nalgebra::DMatrix;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::errors::dynamics as err;
 
-/// Every benchmark runs at least this many timed calls, whatever `seconds` is.
+/// Every dynamics benchmark runs at least this many timed calls, whatever
+/// `seconds` is.
 const MIN_ITERS: usize = 100;
+/// The HQP corpus runs at least this many repetitions per problem (cold solves
+/// can take milliseconds; the clarabel cascade runs `reps / 10 + 1` times).
+const MIN_HQP_REPS: usize = 10;
 
 /// One benchmark result before it becomes a Python dict.
 struct Record {
-    name: &'static str,
+    name: String,
     model: String,
     size: Vec<(&'static str, usize)>,
     timing: Timing,
@@ -84,7 +93,12 @@ fn dynamics_records(model: &Model, label: &str, seconds: f64) -> Result<Vec<Reco
     kinematics::forward_kinematics(model, &mut data, q)?;
 
     let size = vec![("nq", model.nq), ("nv", model.nv), ("bodies", model.nbodies())];
-    let rec = |name, timing, size: &Vec<(&'static str, usize)>| Record { name, model: label.to_string(), size: size.clone(), timing };
+    let rec = |name: &str, timing, size: &Vec<(&'static str, usize)>| Record {
+        name: name.to_string(),
+        model: label.to_string(),
+        size: size.clone(),
+        timing,
+    };
     let mut out = Vec::with_capacity(5);
 
     let t = timing::time(MIN_ITERS, seconds, || {
@@ -140,8 +154,88 @@ fn bench_dynamics<'py>(py: Python<'py>, urdf_path: std::path::PathBuf, model_lab
     records_to_py(py, records.map_err(err)?)
 }
 
+/// Why an HQP benchmark could not run.
+enum HqpBenchError {
+    /// The corpus directory or one of its files is unreadable or malformed.
+    Corpus(corpus::CorpusError),
+    /// A solve failed on a corpus problem.
+    Solve(String, contactgym_hqp::HqpError),
+}
+
+impl From<HqpBenchError> for PyErr {
+    fn from(e: HqpBenchError) -> PyErr {
+        match e {
+            HqpBenchError::Corpus(e) => PyValueError::new_err(format!("HQP benchmark corpus: {e}")),
+            HqpBenchError::Solve(name, e) => PyRuntimeError::new_err(format!("HQP corpus problem {name}: {e}")),
+        }
+    }
+}
+
+/// Repetitions for [`corpus::bench_corpus`] so that one problem takes about
+/// `3 * seconds` in all (one repetition = a cold and a warm native solve plus a
+/// tenth of a clarabel solve), estimated from one solve of each backend.
+/// At least [`MIN_HQP_REPS`].
+fn hqp_repetitions(p: &CorpusProblem, seconds: f64) -> Result<usize, contactgym_hqp::HqpError> {
+    let mut solver = ActiveSetSolver::new(Options::default());
+    solver.solve(&p.hierarchy)?; // first solve sets the workspace up
+    solver.reset();
+    let t = std::time::Instant::now();
+    solver.solve(&p.hierarchy)?;
+    let native = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
+    cascade::solve(&p.hierarchy, &Options::default())?;
+    let clarabel = t.elapsed().as_secs_f64();
+    let per_rep = (2.0 * native + clarabel / 10.0).max(1e-9);
+    Ok(((3.0 * seconds / per_rep).ceil() as usize).clamp(MIN_HQP_REPS, 10_000_000))
+}
+
+/// Times the native active-set solver (`hqp.active_set.cold`: reset before
+/// each solve; `hqp.active_set.warm`: a slowly drifting sequence, each solve
+/// warm-started from the previous) and the clarabel cascade (`hqp.clarabel`)
+/// on every ``*.json`` problem of the corpus directory ``corpus_dir`` (the
+/// repository's ``rust/hqp/benches/data``), for about ``seconds`` per result
+/// (at least 10 native solves of each kind and 2 clarabel solves), GIL
+/// released.
+///
+/// Returns dicts as :func:`bench_dynamics` does, with ``model`` the problem
+/// name and ``size`` = ``{"n", "levels", "equalities", "inequalities"}``.
+/// Raises ``ValueError`` for an unreadable corpus, ``RuntimeError`` if a solve
+/// fails.
+#[pyfunction]
+#[pyo3(signature = (corpus_dir, seconds = 1.0))]
+fn bench_hqp<'py>(py: Python<'py>, corpus_dir: std::path::PathBuf, seconds: f64) -> PyResult<Bound<'py, PyList>> {
+    let seconds = check_seconds(seconds)?;
+    let timings = py.detach(move || -> Result<Vec<corpus::Timing>, HqpBenchError> {
+        let problems = corpus::load_dir(&corpus_dir).map_err(HqpBenchError::Corpus)?;
+        let mut out = Vec::new();
+        for p in problems {
+            let name = p.name.clone();
+            let reps = hqp_repetitions(&p, seconds).map_err(|e| HqpBenchError::Solve(name.clone(), e))?;
+            let mut one = [p];
+            out.extend(corpus::bench_corpus(&mut one, reps).map_err(|e| HqpBenchError::Solve(name, e))?);
+        }
+        Ok(out)
+    })?;
+    let records = timings
+        .into_iter()
+        .map(|t| Record {
+            name: t.name,
+            model: t.model,
+            size: vec![
+                ("n", t.size.n),
+                ("levels", t.size.levels),
+                ("equalities", t.size.equalities),
+                ("inequalities", t.size.inequalities),
+            ],
+            timing: Timing { n: t.n, mean_us: t.mean_us, median_us: t.median_us, p99_us: t.p99_us },
+        })
+        .collect();
+    records_to_py(py, records)
+}
+
 /// Adds the benchmark functions to `contactgym._core`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_hqp, m)?)?;
     Ok(())
 }
