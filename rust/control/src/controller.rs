@@ -49,6 +49,14 @@ pub struct ControllerParams {
     pub lambda_s: f64,
     pub torque_limits: bool,
     pub joint_limits: bool,
+    /// Deceleration (rad/s^2, m/s^2) a joint is assumed able to brake with:
+    /// the joint-limit level keeps `|v_next| <= sqrt(2 a (distance to the limit))`
+    /// so that a joint can still stop before its limit (viability), and
+    /// `|v_next| <= velocity limit`. `0` disables both.
+    pub braking_deceleration: f64,
+    /// Damping `eta` of the task levels (the damped inverse of eq. (7)); 0 keeps
+    /// the tasks' strict least-squares solution.
+    pub task_damping: f64,
     /// Characteristic length of the robustness criterion (m).
     pub characteristic_length: f64,
     /// A constraint level whose slack norm exceeds `slack_tolerance (1 + |rhs|)`
@@ -63,6 +71,8 @@ impl Default for ControllerParams {
             dt: 1e-3,
             damping_gain: 10.0,
             lambda_s: 0.1,
+            braking_deceleration: 50.0,
+            task_damping: 0.0,
             torque_limits: true,
             joint_limits: true,
             characteristic_length: 1.0,
@@ -226,6 +236,12 @@ impl Controller {
         }
         if !(p.damping_gain >= 0.0 && p.damping_gain.is_finite()) {
             return bad("damping_gain", "must be >= 0");
+        }
+        if !(p.braking_deceleration >= 0.0 && p.braking_deceleration.is_finite()) {
+            return bad("braking_deceleration", "must be finite and >= 0");
+        }
+        if !(p.task_damping >= 0.0 && p.task_damping.is_finite()) {
+            return bad("task_damping", "must be finite and >= 0");
         }
         if !(p.characteristic_length > 0.0) {
             return bad("characteristic_length", "must be > 0");
@@ -450,6 +466,12 @@ impl Controller {
                 w
             })
             .collect();
+        if self.params.task_damping > 0.0 {
+            // Eq. (7): damp the task levels only; constraint levels stay exact.
+            let mut options = self.params.hqp.clone();
+            options.damping = self.kinds.iter().map(|k| if matches!(k, LevelKind::Tasks(_)) { self.params.task_damping } else { 0.0 }).collect();
+            self.solver = ActiveSetSolver::new(options);
+        }
         let nc = self.contacts.len();
         self.output.contact_names = self.contacts.iter().map(|c| c.spec.name.clone()).collect();
         self.output.contact_wrenches = vec![Vector6::zeros(); nc];
@@ -646,7 +668,16 @@ impl Controller {
                         let body = &model.bodies[j + 1];
                         let (qj, vj) = (q[body.idx_q], v[body.idx_v]);
                         level.a[(j, body.idx_v)] = 1.0;
-                        let (lo1, hi1) = (-step(qj + dt * vj - body.lower), step(body.upper - qj - dt * vj));
+                        let (mut lo1, mut hi1) = (-step(qj + dt * vj - body.lower), step(body.upper - qj - dt * vj));
+                        let brake = self.params.braking_deceleration;
+                        if brake > 0.0 {
+                            // Viability: the next velocity can still be braked to rest before the
+                            // limit, and stays within the velocity limit.
+                            let up = (2.0 * brake * (body.upper - qj).max(0.0)).sqrt().min(body.velocity_limit);
+                            let down = (2.0 * brake * (qj - body.lower).max(0.0)).sqrt().min(body.velocity_limit);
+                            hi1 = hi1.min((up - vj) / dt).max(lo1);
+                            lo1 = lo1.max((-down - vj) / dt).min(hi1);
+                        }
                         let (lo, hi) = if lo1 <= hi1 {
                             // The preview interval, moved into the one-tick interval when they are disjoint.
                             (((body.lower - qj - ts * vj) * k).max(lo1).min(hi1), ((body.upper - qj - ts * vj) * k).min(hi1).max(lo1))

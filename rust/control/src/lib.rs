@@ -10,6 +10,7 @@ pub mod error;
 pub mod gauss_formulation;
 pub mod indicators;
 pub mod options;
+pub mod stacks;
 pub mod task;
 
 pub use contact::{Contact, ContactPhase, ContactSpec};

@@ -17,14 +17,14 @@ use rand::{Rng, SeedableRng};
 const HAND: &str = "r_gripper_pad";
 
 #[test]
-#[ignore = "criterion 3 not met yet: the unregularized acceleration-level stack whips light joints (chest yaw, wrists, \
-            left arm) into their limits faster than the torque limits can brake; the joint limits level then reports \
-            Infeasible (tick ~330). Needs level damping (eq. 7) or velocity/viability bounds in (52)."]
 fn ten_seconds_of_random_reaching_respect_torque_and_joint_limits() {
     let model = humanoid();
     let mut q = standing_configuration(&model);
     let mut v = DVector::zeros(model.nv);
     let mut ctrl = standing_controller(&model, &q);
+    // The damped inverse of eq. (7) on the task levels keeps the hand task sane
+    // near the arm's singularities (the paper uses a damped inverse too).
+    ctrl.params.task_damping = 0.05;
     assert!(ctrl.params.torque_limits && ctrl.params.joint_limits);
     let dt = ctrl.params.dt;
     let nj = model.njoints();
