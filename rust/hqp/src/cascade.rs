@@ -68,7 +68,7 @@ impl Triplets {
     }
 
     fn into_csc(mut self, ncols: usize) -> CscMatrix<f64> {
-        self.entries.sort_by(|a, b| (a.1, a.0).cmp(&(b.1, b.0)));
+        self.entries.sort_by_key(|e| (e.1, e.0));
         let mut colptr = vec![0; ncols + 1];
         for e in &self.entries {
             colptr[e.1 + 1] += 1;

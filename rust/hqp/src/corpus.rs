@@ -209,6 +209,9 @@ pub struct ControllerShape {
     pub gaze: bool,
 }
 
+/// A generated row: `(a, lb, ub, drift)`.
+type Row = (DVector<f64>, f64, f64, f64);
+
 /// Generates a controller-shaped problem of `shape` from `seed`.
 pub fn generate(name: &str, seed: u64, shape: ControllerShape) -> CorpusProblem {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -231,8 +234,7 @@ pub fn generate(name: &str, seed: u64, shape: ControllerShape) -> CorpusProblem 
     let zmp = dense(4, nf, 1.0);
     let drifts = dense(6 * shape.feet + 3 * shape.hands + 8, 1, 1.0);
 
-    // (row, lb, ub, drift) per level.
-    let mut rows: Vec<Vec<(DVector<f64>, f64, f64, f64)>> = vec![Vec::new(); 6];
+    let mut rows: Vec<Vec<Row>> = vec![Vec::new(); 6];
     let full = |qdd: &[f64], f: &[f64]| DVector::from_iterator(n, qdd.iter().chain(f).map(|v| round6(*v)));
     let unit = |len: usize, i: usize, v: f64| {
         let mut e = vec![0.0; len];

@@ -35,6 +35,42 @@ fn reflect(beta: f64, v: &[f64], x: &mut [f64]) {
     }
 }
 
+/// Two reflections in one pass, `x -> H2 H1 x`: `H1 = I - b1 v1 v1^T` on all of
+/// `x`, `H2 = I - b2 v2 v2^T` on `x[1..]`, with `v21 = v2 . v1[1..]`.
+#[inline(always)]
+fn reflect2(b1: f64, v1: &[f64], b2: f64, v2: &[f64], v21: f64, x: &mut [f64]) {
+    let (x0, xr) = x.split_first_mut().expect("x has the length of v1");
+    let (d1, d2) = dot2(&v1[1..], v2, xr);
+    let s1 = b1 * (v1[0] * *x0 + d1);
+    let s2 = b2 * (d2 - s1 * v21);
+    *x0 -= s1 * v1[0];
+    for ((xi, a), b) in xr.iter_mut().zip(&v1[1..]).zip(v2) {
+        *xi -= s1 * a + s2 * b;
+    }
+}
+
+/// `(a . x, b . x)` in one pass.
+#[inline(always)]
+fn dot2(a: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
+    let n = x.len().min(a.len()).min(b.len());
+    let (a, b, x) = (&a[..n], &b[..n], &x[..n]);
+    let (mut p, mut q) = ([0.0; 4], [0.0; 4]);
+    let (ca, cb, cx) = (a.chunks_exact(4), b.chunks_exact(4), x.chunks_exact(4));
+    let (ra, rb, rx) = (ca.remainder(), cb.remainder(), cx.remainder());
+    for ((u, v), y) in ca.zip(cb).zip(cx) {
+        for k in 0..4 {
+            p[k] += u[k] * y[k];
+            q[k] += v[k] * y[k];
+        }
+    }
+    let (mut tp, mut tq) = (0.0, 0.0);
+    for ((u, v), y) in ra.iter().zip(rb).zip(rx) {
+        tp += u * y;
+        tq += v * y;
+    }
+    ((p[0] + p[1]) + (p[2] + p[3]) + tp, (q[0] + q[1]) + (q[2] + q[3]) + tq)
+}
+
 /// Dot product with four accumulators, so that the sum vectorizes.
 #[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -236,16 +272,47 @@ impl Hcod {
                 let w = self.w.as_mut_slice();
                 let (head, tail) = w.split_at_mut((piv + 1) * n);
                 let pcol = &mut head[piv * n + t..];
-                let v = &mut self.hv.as_mut_slice()[t * n + t..(t + 1) * n];
+                let (hv_t, hv_next) = self.hv.as_mut_slice().split_at_mut((t + 1) * n);
+                let v = &mut hv_t[t * n + t..];
                 v.copy_from_slice(pcol);
                 let (beta, alpha) = householder(v);
                 self.hbeta[t] = beta;
                 pcol[0] = alpha;
                 pcol[1..].fill(0.0);
-                for (jj, col) in tail.chunks_exact_mut(n).take(mact - piv - 1).enumerate() {
-                    let j = piv + 1 + jj;
-                    if j < end || j >= e {
-                        reflect(beta, v, &mut col[t..]);
+                let rest = mact - piv - 1;
+                let apply = |j: usize| j < end || j >= e;
+                if piv + 1 < end && t + 1 < n {
+                    // Pair H_t with the reflection of the next column, when that
+                    // one is independent, and apply both in one pass.
+                    let (next, others) = tail.split_at_mut(n);
+                    reflect(beta, v, &mut next[t..]);
+                    if dot(&next[t + 1..], &next[t + 1..]) > tol2 * self.sqnorm[piv + 1] {
+                        let v2 = &mut hv_next[t + 1..n];
+                        v2.copy_from_slice(&next[t + 1..]);
+                        let (beta2, alpha2) = householder(v2);
+                        self.hbeta[t + 1] = beta2;
+                        next[t + 1] = alpha2;
+                        next[t + 2..].fill(0.0);
+                        let v21 = dot(v2, &v[1..]);
+                        for (jj, col) in others.chunks_exact_mut(n).take(rest - 1).enumerate() {
+                            if apply(piv + 2 + jj) {
+                                reflect2(beta, v, beta2, v2, v21, &mut col[t..]);
+                            }
+                        }
+                        t += 2;
+                        piv += 2;
+                        continue;
+                    }
+                    for (jj, col) in others.chunks_exact_mut(n).take(rest - 1).enumerate() {
+                        if apply(piv + 2 + jj) {
+                            reflect(beta, v, &mut col[t..]);
+                        }
+                    }
+                } else {
+                    for (jj, col) in tail.chunks_exact_mut(n).take(rest).enumerate() {
+                        if apply(piv + 1 + jj) {
+                            reflect(beta, v, &mut col[t..]);
+                        }
                     }
                 }
                 t += 1;

@@ -20,7 +20,7 @@ fn backends_agree_on_random_hierarchies() {
         equalities_only: false,
     };
     let mut solver = ActiveSetSolver::new(Options::default());
-    let mut worst = 0.0f64;
+    let mut worst = (0.0f64, 0, 0);
     let mut failures = Vec::new();
     let mut infeasible_levels = 0;
     let mut total_iterations = 0;
@@ -48,12 +48,17 @@ fn backends_agree_on_random_hierarchies() {
                 failures.push(format!("seed {seed} (n {}, level {k}): native {a:.9e} clarabel {b:.9e}", h.n));
                 break;
             }
-            worst = worst.max(rel);
+            if rel > worst.0 {
+                worst = (rel, seed, k);
+            }
         }
     }
     println!(
-        "{count} hierarchies, {infeasible_levels} infeasible levels, worst relative slack-norm gap {worst:.2e}, \
+        "{count} hierarchies, {infeasible_levels} infeasible levels, worst relative slack-norm gap {:.2e} (seed {}, level {}), \
          mean native active-set changes per cold solve {:.1}",
+        worst.0,
+        worst.1,
+        worst.2,
         total_iterations as f64 / count as f64
     );
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
