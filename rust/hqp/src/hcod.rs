@@ -197,7 +197,8 @@ impl Hcod {
         self.target.clear();
         let w = self.w.as_mut_slice();
         for (k, level) in h.levels.iter().enumerate() {
-            self.start[k] = self.row.len();
+            let s = self.row.len();
+            self.start[k] = s;
             for i in 0..level.rows() {
                 let g = offset[k] + i;
                 let b = match state[g] {
@@ -205,14 +206,19 @@ impl Hcod {
                     Activity::Lower | Activity::Equal => level.lb[i],
                     Activity::Upper => level.ub[i],
                 };
-                let j = self.row.len();
-                let col = &mut w[j * n..(j + 1) * n];
-                for (v, a) in col.iter_mut().zip(level.a.row(i).iter()) {
-                    *v = *a;
-                }
-                self.sqnorm[j] = dot(col, col);
                 self.row.push(g);
                 self.target.push(b);
+            }
+            // Gather the active rows column by column (A is column-major).
+            let m = level.rows();
+            for (c, col) in level.a.as_slice().chunks_exact(m.max(1)).take(n).enumerate() {
+                for (j, &g) in self.row[s..].iter().enumerate() {
+                    w[(s + j) * n + c] = col[g - offset[k]];
+                }
+            }
+            for j in s..self.row.len() {
+                let col = &w[j * n..(j + 1) * n];
+                self.sqnorm[j] = dot(col, col);
             }
         }
         self.start[h.levels.len()] = self.row.len();
