@@ -104,7 +104,11 @@ pub struct Options {
     /// `10 (n + m) + 10` for `m` rows in all.
     pub max_iterations: Option<usize>,
     /// Optional damping `eta_k` per level (eq. 7 of Saab et al.): level k
-    /// minimizes `|w_k|^2 + eta_k^2 |x - x_{k-1}|^2`. Empty means no damping.
+    /// minimizes `|w_k|^2 + eta_k^2 |x - x_{k-1}|^2`, `x_{k-1}` the least-norm
+    /// point of the levels above. Empty means no damping. The backends agree
+    /// exactly on equality-only hierarchies; with inequalities the native
+    /// solver damps in the directions its active set gives level k, so a
+    /// damped solution may differ slightly between backends.
     pub damping: Vec<f64>,
     /// A row is linearly dependent on the rows before it when the norm of its
     /// component outside their span is below `rank_tolerance * |a_i|`.
