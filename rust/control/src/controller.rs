@@ -184,6 +184,7 @@ pub struct Controller {
     solver: ActiveSetSolver,
     robustness: Robustness,
     generators: Vec<Vector6<f64>>,
+    layout: Vec<(LevelKind, usize)>,
     output: ControlOutput,
     // Options (see crate::options).
     pub(crate) behaviours: Vec<crate::options::Behaviour>,
@@ -216,6 +217,7 @@ impl Controller {
             solver,
             robustness: Robustness::default(),
             generators: Vec::new(),
+            layout: Vec::new(),
             output: ControlOutput { tau: DVector::zeros(nj), ddq: DVector::zeros(nv), ..Default::default() },
             behaviours: Vec::new(),
             next_option_id: 0,
@@ -401,10 +403,13 @@ impl Controller {
         &self.hierarchy
     }
 
-    /// Rows per level for the current stack, with each level's kind.
-    fn layout(&self) -> Vec<(LevelKind, usize)> {
+    /// Rows per level for the current stack, with each level's kind, into
+    /// `self.layout` (reused: no allocation once its capacity is reached).
+    fn layout(&mut self) {
         let (nv, nj) = (self.model.nv, self.model.njoints());
-        let mut out = vec![(LevelKind::Dynamics, 6)];
+        let out = &mut self.layout;
+        out.clear();
+        out.push((LevelKind::Dynamics, 6));
         if !self.contacts.is_empty() {
             out.push((LevelKind::ContactMotion, self.contacts.iter().map(|c| c.spec.motion_rows()).sum()));
             let ramps = self.contacts.iter().filter(|c| c.ramping()).count();
@@ -416,29 +421,32 @@ impl Controller {
         if self.params.joint_limits {
             out.push((LevelKind::JointLimits, nj));
         }
-        let mut priorities: Vec<i32> = self.tasks.iter().map(|t| t.priority).collect();
-        priorities.sort_unstable();
-        priorities.dedup();
-        for p in priorities {
+        // Task levels by increasing priority value, equal values merged.
+        let mut last: Option<i32> = None;
+        loop {
+            let next = self.tasks.iter().map(|t| t.priority).filter(|p| last.is_none_or(|l| *p > l)).min();
+            let Some(p) = next else { break };
             out.push((LevelKind::Tasks(p), self.tasks.iter().filter(|t| t.priority == p).map(|t| t.rows()).sum()));
+            last = Some(p);
         }
         out.push((LevelKind::Damping, nv));
-        out
     }
 
     /// Reallocates the hierarchy and workspaces when the stack shape changed.
     fn ensure_shape(&mut self) {
-        let layout = self.layout();
+        self.layout();
+        let layout = &self.layout;
         let n = self.n_variables();
         let same = self.hierarchy.n == n
             && self.kinds.len() == layout.len()
-            && self.kinds.iter().zip(&layout).all(|(k, (l, _))| k == l)
-            && self.hierarchy.levels.iter().zip(&layout).all(|(lv, (_, r))| lv.rows() == *r)
+            && self.kinds.iter().zip(layout.iter()).all(|(k, (l, _))| k == l)
+            && self.hierarchy.levels.iter().zip(layout.iter()).all(|(lv, (_, r))| lv.rows() == *r)
             && self.work.len() == self.contacts.len()
             && self.work.iter().zip(&self.contacts).all(|(w, c)| w.w.ncols() == c.spec.n_lambda());
         if same {
             return;
         }
+        let layout = self.layout.clone();
         let nv = self.model.nv;
         self.kinds = layout.iter().map(|(k, _)| k.clone()).collect();
         self.hierarchy = Hierarchy {
@@ -603,9 +611,16 @@ impl Controller {
                 LevelKind::ContactMotion => {
                     let mut row = 0;
                     for (c, w) in self.contacts.iter_mut().zip(&self.work) {
-                        let vel = &w.jac * DVector::from_column_slice(v);
+                        let mut vel = Vector6::zeros();
+                        for (c, vc) in v.iter().enumerate() {
+                            vel += w.jac.fixed_view::<6, 1>(0, c) * *vc;
+                        }
                         if matches!(c.phase, ContactPhase::Establishing { .. }) && c.initial_acceleration.is_none() {
-                            c.initial_acceleration = Some(&w.jac * &self.output.ddq + w.drift);
+                            let mut a = w.drift;
+                            for (col, qdd) in self.output.ddq.iter().enumerate() {
+                                a += w.jac.fixed_view::<6, 1>(0, col) * *qdd;
+                            }
+                            c.initial_acceleration = Some(a);
                         }
                         let a0 = c.initial_acceleration.unwrap_or_else(Vector6::zeros) * c.blend(t);
                         for r in 0..c.spec.motion_rows() {
@@ -789,9 +804,7 @@ impl Extract<'_> {
             }
         }
         self.output.zmp = if coplanar && !self.contacts.is_empty() {
-            let pts: Vec<Vector3<f64>> = self.output.vertex_positions.iter().flatten().copied().collect();
-            let fs: Vec<f64> = self.output.normal_forces.iter().flatten().copied().collect();
-            zmp(&pts, &fs)
+            zmp(self.output.vertex_positions.iter().flatten().zip(self.output.normal_forces.iter().flatten()))
         } else {
             None
         };

@@ -20,19 +20,19 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 use contactgym_dynamics::spatial::Se3;
 
-/// Centre of pressure of vertex normal forces on one plane (eq. (41)).
-pub fn zmp(points: &[Vector3<f64>], normal_forces: &[f64]) -> Option<Vector3<f64>> {
-    let total: f64 = normal_forces.iter().sum();
+/// Centre of pressure of vertex normal forces on one plane (eq. (41)), from
+/// `(vertex, normal force)` pairs.
+pub fn zmp<'a>(pairs: impl Iterator<Item = (&'a Vector3<f64>, &'a f64)> + Clone) -> Option<Vector3<f64>> {
+    let total: f64 = pairs.clone().map(|(_, f)| *f).sum();
     if !(total > 1e-9) {
         return None;
     }
-    let s = points.iter().zip(normal_forces).fold(Vector3::zeros(), |acc, (p, f)| acc + p * *f);
-    Some(s / total)
+    Some(pairs.fold(Vector3::zeros(), |acc, (p, f)| acc + p * *f) / total)
 }
 
 /// Scaling of a wrench `[f; n]` by the characteristic length: `[f; n / L]`.
-fn scaled(w: &Vector6<f64>, length: f64) -> DVector<f64> {
-    DVector::from_fn(6, |i, _| if i < 3 { w[i] } else { w[i] / length })
+fn scaled(w: &Vector6<f64>, length: f64) -> Vector6<f64> {
+    Vector6::new(w[0], w[1], w[2], w[3] / length, w[4] / length, w[5] / length)
 }
 
 /// Force action matrix of `m` (base -> world), 6 x 6.
@@ -75,7 +75,7 @@ impl Robustness {
         let s = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, 1.0 / length, 1.0 / length, 1.0 / length));
         let s_inv = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, length, length, length));
         let map = s_inv * force_map(base).transpose() * s;
-        let psi = Vector6::from_column_slice(scaled(psi_base, length).as_slice());
+        let psi = scaled(psi_base, length);
         facets
             .iter()
             .map(|a| {

@@ -134,7 +134,7 @@ impl Task {
                 let e = pose_error(&ofm, target);
                 frame_jacobian_into(model, data, *frame, Reference::WorldAligned, &mut scratch.jac);
                 let drift = drift_from_data(model, data, *frame, Reference::WorldAligned).to_vector6();
-                let ed = &scratch.jac * DVector::from_column_slice(v);
+                let ed = times(&scratch.jac, v);
                 let (kp, kd) = self.gain.gains(e.norm());
                 for k in (0..6).filter(|k| mask[*k]) {
                     let edd = acceleration[k] - kp * e[k] - kd * (ed[k] - velocity[k]);
@@ -143,7 +143,7 @@ impl Task {
             }
             TaskKind::Com { mask, target, velocity, acceleration } => {
                 let e = data.com - target;
-                let cd = &data.com_jacobian * DVector::from_column_slice(v);
+                let cd = times3(&data.com_jacobian, v);
                 let (kp, kd) = self.gain.gains(e.norm());
                 for k in (0..3).filter(|k| mask[*k]) {
                     let edd = acceleration[k] - kp * e[k] - kd * (cd[k] - velocity[k]);
@@ -163,7 +163,7 @@ impl Task {
                 let ofm = frame_placement(model, data, *frame);
                 frame_jacobian_into(model, data, *frame, Reference::Local, &mut scratch.jac);
                 let drift = drift_from_data(model, data, *frame, Reference::Local);
-                let nu = &scratch.jac * DVector::from_column_slice(v);
+                let nu = times(&scratch.jac, v);
                 let (u, w_c) = (Vector3::new(nu[0], nu[1], nu[2]), Vector3::new(nu[3], nu[4], nu[5]));
                 let (s, pc) = project(&ofm, point);
                 let z = pc.z;
@@ -195,6 +195,16 @@ impl Task {
             }
         }
     }
+}
+
+/// `J v` for a 6-row Jacobian, without allocating.
+fn times(j: &DMatrix<f64>, v: &[f64]) -> Vector6<f64> {
+    v.iter().enumerate().fold(Vector6::zeros(), |acc, (c, x)| acc + j.fixed_view::<6, 1>(0, c) * *x)
+}
+
+/// `J v` for a 3-row Jacobian, without allocating.
+fn times3(j: &DMatrix<f64>, v: &[f64]) -> Vector3<f64> {
+    v.iter().enumerate().fold(Vector3::zeros(), |acc, (c, x)| acc + j.fixed_view::<3, 1>(0, c) * *x)
 }
 
 /// Eq. (47): `[p - p*; log(R R*^T)]` in world axes.

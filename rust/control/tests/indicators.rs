@@ -355,7 +355,7 @@ fn proposition_vi1(cz: f64, seed: u64, samples: usize) -> (usize, usize, usize) 
             // The feasible distribution's centre of pressure (41) is the ZMP.
             let f: Vec<f64> = (0..4).map(|i| sol.x[6 + i]).collect();
             assert!(f.iter().all(|x| *x >= -1e-9 * scale), "negative normal force {f:?}");
-            let cop = zmp(&verts, &f).unwrap();
+            let cop = zmp(verts.iter().zip(f.iter())).unwrap();
             assert!((cop - z).norm() <= 1e-9, "centre of pressure {cop:?} vs ZMP {z:?}");
         } else {
             outside += 1;

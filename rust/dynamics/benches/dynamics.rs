@@ -4,6 +4,9 @@
 
 use std::path::PathBuf;
 
+use std::sync::Arc;
+
+use contactgym_dynamics::gauss::{Chart, GaussModel};
 use contactgym_dynamics::{aba, crba, jacobian, rnea, Data, Model, Reference};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -62,6 +65,19 @@ fn bench(c: &mut Criterion) {
                 data.frame_jacobian = out;
             })
         });
+        // The Gauss-principle formulation (seed 000): M (25) + N (26), and forward dynamics.
+        let u: Vec<f64> = (0..model.njoints()).map(|k| ((k as f64) * 0.53).sin() * 10.0).collect();
+        for chart in [Chart::Quaternion, Chart::Rpy, Chart::Matrix] {
+            let gm = GaussModel::new(Arc::new(model.clone()), chart).unwrap();
+            let mut gd = gm.data();
+            let (x, xd) = gm.from_tangent(q, &v).unwrap();
+            let (x, xd) = (x.as_slice().to_vec(), xd.as_slice().to_vec());
+            println!("gauss {}: nx = {}", chart.name(), gm.nx);
+            g.bench_function(format!("gauss_mass_n {}", chart.name()), |b| b.iter(|| gm.compute_terms(&mut gd, &x, &xd).unwrap()));
+            g.bench_function(format!("gauss_forward {}", chart.name()), |b| {
+                b.iter(|| gm.forward(&mut gd, &x, &xd, &u, &[]).unwrap().0[0])
+            });
+        }
         g.finish();
     }
 }

@@ -10,6 +10,7 @@ mod controller;
 mod convert;
 mod errors;
 mod gauss;
+mod hqp;
 mod model;
 
 #[pymodule]
@@ -17,6 +18,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     model::register(m)?;
     gauss::register(m)?;
+    hqp::register(m)?;
     controller::register(m)?;
     bench::register(m)?;
     Ok(())
