@@ -82,6 +82,9 @@ impl ActiveSetSolver {
 /// row is kept (anti-cycling).
 const MAX_RELEASES: u32 = 10;
 
+/// Activation rounds per level in a cold start.
+const COLD_ROUNDS: usize = 4;
+
 /// Sign test of a multiplier or residual `v` of a row held at `side`:
 /// `Some(true)` wrong sign (by more than `tol`), `Some(false)` right sign and
 /// nonzero, `None` zero within `tol`.
@@ -166,11 +169,12 @@ impl Workspace {
         (h.levels[k].lb[i], h.levels[k].ub[i])
     }
 
-    /// Activates the inactive rows violated by more than `tol` at `x` (held
-    /// at the bound they violate), at most `budget` of them; returns how many.
-    fn activate_violated(&mut self, h: &Hierarchy, tol: f64, budget: usize) -> usize {
+    /// Activates the inactive rows of the first `rows` (global count) violated
+    /// by more than `tol` at `x` (held at the bound they violate), at most
+    /// `budget` of them; returns how many.
+    fn activate_violated(&mut self, h: &Hierarchy, tol: f64, rows: usize, budget: usize) -> usize {
         let mut added = 0;
-        for g in 0..self.state.len() {
+        for g in 0..rows {
             if added == budget {
                 break;
             }
@@ -227,11 +231,13 @@ impl Workspace {
         }
         if block.is_some() {
             self.x.axpy(alpha, &self.d, 1.0);
-            self.ax.axpy(alpha, &self.ad, 1.0);
         } else {
             self.x.copy_from(&self.xs);
-            self.ax += &self.ad;
         }
+        // `A x` afresh, not `A x + alpha A d`: the updates would accumulate the
+        // round-off of every step (relative to |d|, which an ill-conditioned
+        // eHQP makes huge) into the residuals the tests and slacks are read from.
+        Self::product(h, &self.offset, &self.x, &mut self.ax);
         block
     }
 
@@ -314,10 +320,46 @@ impl Workspace {
         let mut iterations = 0;
         let mut status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
         let tol = options.tolerance * scale.max(self.hcod.max_row_norm());
+        if status.is_none() && !self.warm {
+            // Cold start, level by level: the solution of the hierarchy
+            // truncated to levels 0..=k (from the same factorization) tells
+            // which rows of those levels to activate, all at once, until it
+            // violates none. The full eHQP of the equalities alone can be
+            // ill-conditioned (a task level nearly dependent on the contacts)
+            // and land far from the solution, so that the active search would
+            // then walk back one bound at a time.
+            let p = h.levels.len();
+            'levels: for k in 0..p {
+                let rows = self.offset[k] + self.rows[k];
+                if (0..=k).all(|j| (0..self.rows[j]).all(|i| h.levels[j].is_equality(i))) {
+                    continue;
+                }
+                for _ in 0..COLD_ROUNDS {
+                    if let Err(level) = self.hcod.solve_levels(|k| options.damping_of(k), k + 1, self.x.as_mut_slice()) {
+                        status = Some(Status::NumericalError { level });
+                        break 'levels;
+                    }
+                    Self::product(h, &self.offset, &self.x, &mut self.ax);
+                    let added = self.activate_violated(h, tol, rows, max_iterations - iterations);
+                    iterations += added;
+                    if added == 0 {
+                        break;
+                    }
+                    if let Err(level) = self.ehqp(h, options) {
+                        status = Some(Status::NumericalError { level });
+                        break 'levels;
+                    }
+                }
+            }
+            if status.is_none() {
+                // The truncated solves overwrote the eHQP of the full active set.
+                status = self.hcod.solve(|k| options.damping_of(k), self.xs.as_mut_slice()).err().map(|level| Status::NumericalError { level });
+            }
+        }
         if status.is_none() {
             self.x.copy_from(&self.xs);
             Self::product(h, &self.offset, &self.x, &mut self.ax);
-            let added = self.activate_violated(h, tol, max_iterations);
+            let added = self.activate_violated(h, tol, m, max_iterations - iterations);
             iterations += added;
             if added > 0 {
                 status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });

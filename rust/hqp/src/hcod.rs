@@ -184,11 +184,6 @@ impl Hcod {
         self.rank.len()
     }
 
-    /// Total rank of the active rows.
-    pub fn total_rank(&self) -> usize {
-        self.col0[self.levels()]
-    }
-
     /// Copies the active rows (`state[g] != Inactive`, `offset[k]` = global
     /// index of level k's first row) into the workspace, level by level.
     pub fn load(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity]) {
@@ -371,9 +366,16 @@ impl Hcod {
     /// least-squares step of eq. (9), damped as in eq. (7) when `damping(k) > 0`;
     /// writes the least-norm `x`. Fails with the level whose solve is not finite.
     pub fn solve(&mut self, damping: impl Fn(usize) -> f64, x: &mut [f64]) -> Result<(), usize> {
+        self.solve_levels(damping, self.levels(), x)
+    }
+
+    /// [`Hcod::solve`] of the hierarchy truncated to its first `upto` levels:
+    /// the factorization being in level order, the coordinates of those levels
+    /// do not depend on the rows below.
+    pub fn solve_levels(&mut self, damping: impl Fn(usize) -> f64, upto: usize, x: &mut [f64]) -> Result<(), usize> {
         let n = self.n;
         self.y.fill(0.0);
-        for k in 0..self.levels() {
+        for k in 0..upto {
             let (s, e) = (self.start[k], self.start[k + 1]);
             let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
             let w = self.w.as_slice();
@@ -450,7 +452,7 @@ impl Hcod {
             }
         }
         x.copy_from_slice(&self.y);
-        for t in (0..self.total_rank()).rev() {
+        for t in (0..self.col0[upto]).rev() {
             reflect(self.hbeta[t], &self.hv.as_slice()[t * n + t..(t + 1) * n], &mut x[t..]);
         }
         Ok(())
