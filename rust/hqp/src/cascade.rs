@@ -282,6 +282,11 @@ pub fn solve(h: &Hierarchy, options: &Options) -> Result<Solution, HqpError> {
             Some((u, it)) => {
                 x = &affine.x0 + &affine.z * DVector::from_column_slice(&u[..r]);
                 iterations += it as usize;
+                if eta2 == 0.0 {
+                    if let Some(xp) = polish(h, k, &fixed, &affine, &x, held_tol) {
+                        x = xp;
+                    }
+                }
             }
             None => {
                 status = Status::NumericalError { level: k };
@@ -329,6 +334,92 @@ pub fn solve(h: &Hierarchy, options: &Options) -> Result<Solution, HqpError> {
         iterations,
         status,
     })
+}
+
+/// Polishes the interior-point solution `x` of the undamped level `k`: the
+/// exact least-squares step, in the affine set, on the rows the level holds
+/// (equalities and rows with a slack), with the rows found tight (fixed rows of
+/// the levels above and zero-slack rows of level k at a bound) kept where they
+/// are. An interior point leaves `|w_k|` accurate to its tolerance, hence `x`
+/// only to about its square root along the flat directions of the norm, and
+/// the next level would be held at that `x`. A row the step would push out of
+/// its bounds is kept where it is too and the step recomputed (a few rounds);
+/// the step is taken only when it keeps every row within its bounds and does
+/// not increase `|w_k|`.
+fn polish(h: &Hierarchy, k: usize, fixed: &[Fixed], affine: &Affine, x: &DVector<f64>, held_tol: f64) -> Option<DVector<f64>> {
+    let level = &h.levels[k];
+    let (m, r) = (level.rows(), affine.z.ncols());
+    if r == 0 {
+        return None;
+    }
+    let ax = &level.a * x;
+    let mut w = vec![0.0; m];
+    level.slack_from_product(ax.as_slice(), &mut w);
+    let is_held = |i: usize| level.is_equality(i) || w[i].abs() > held_tol;
+    let tight = |v: f64, lo: f64, hi: f64| {
+        let t = 1e-7 * (1.0 + v.abs());
+        (lo.is_finite() && v - lo <= t) || (hi.is_finite() && hi - v <= t)
+    };
+    let restrict = |a: DVector<f64>| DVector::from_vec(affine.restrict(&a).0);
+    // Held rows (in the affine coordinates) and what they miss by: `w_i`.
+    let held: Vec<usize> = (0..m).filter(|&i| is_held(i)).collect();
+    if held.is_empty() {
+        return None;
+    }
+    let mut ez = DMatrix::zeros(held.len(), r);
+    for (a, &i) in held.iter().enumerate() {
+        ez.row_mut(a).copy_from(&restrict(level.a.row(i).transpose()).transpose());
+    }
+    let miss = DVector::from_iterator(held.len(), held.iter().map(|&i| w[i]));
+    // Rows kept where they are: of level k (`Ok`) or fixed above (`Err`).
+    let mut keep: Vec<Result<usize, usize>> = (0..m)
+        .filter(|&i| !is_held(i) && tight(ax[i], level.lb[i], level.ub[i]))
+        .map(Ok)
+        .collect();
+    for (j, f) in fixed.iter().enumerate() {
+        if tight(h.levels[f.level].a.row(f.row).transpose().dot(x), f.lo, f.hi) {
+            keep.push(Err(j));
+        }
+    }
+    let row_of = |e: Result<usize, usize>| match e {
+        Ok(i) => level.a.row(i).transpose(),
+        Err(j) => h.levels[fixed[j].level].a.row(fixed[j].row).transpose(),
+    };
+    let norm = |w: &[f64]| w.iter().map(|v| v * v).sum::<f64>().sqrt();
+    for _ in 0..8 {
+        let hold: Vec<DVector<f64>> = keep.iter().map(|&e| restrict(row_of(e))).collect();
+        let free = Affine::through(DVector::zeros(r), &hold, r).z;
+        if free.ncols() == 0 {
+            return None;
+        }
+        let svd = (&ez * &free).svd(true, true);
+        let eps = 1e-9 * svd.singular_values.iter().fold(1.0f64, |a, &b| a.max(b));
+        let v = svd.solve(&miss, eps).ok()?;
+        let xp = x + &affine.z * (&free * v);
+        if !xp.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        // Rows the step pushes out of their bounds are kept where they are next.
+        let before = keep.len();
+        for (j, f) in fixed.iter().enumerate() {
+            let v = h.levels[f.level].a.row(f.row).transpose().dot(&xp);
+            if (v < f.lo || v > f.hi) && !keep.contains(&Err(j)) {
+                keep.push(Err(j));
+            }
+        }
+        let axp = &level.a * &xp;
+        let mut wp = vec![0.0; m];
+        level.slack_from_product(axp.as_slice(), &mut wp);
+        for i in 0..m {
+            if !is_held(i) && wp[i].abs() > 1e-10 * (1.0 + axp[i].abs()) && !keep.contains(&Ok(i)) {
+                keep.push(Ok(i));
+            }
+        }
+        if keep.len() == before {
+            return (norm(&wp) <= norm(&w)).then_some(xp);
+        }
+    }
+    None
 }
 
 /// The least-norm point of the levels solved so far: `min |x0 + Z u|^2 =
