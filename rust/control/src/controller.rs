@@ -71,7 +71,7 @@ impl Default for ControllerParams {
             dt: 1e-3,
             damping_gain: 10.0,
             lambda_s: 0.1,
-            braking_deceleration: 50.0,
+            braking_deceleration: 20.0,
             task_damping: 0.0,
             torque_limits: true,
             joint_limits: true,

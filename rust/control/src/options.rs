@@ -7,7 +7,9 @@
 //!   signalled from outside ([`Controller::signal_touch`], the simulator), the
 //!   pose task is removed and a planar contact is added on the hand's pad
 //!   (its force ramps in, see [`crate::contact`]).
-//! * `Release`: ramps a contact's force out, then removes it.
+//! * `Release`: ramps a contact's force out, then removes it; a pose task holds
+//!   the released frame in place (so dropping the contact does not step the
+//!   torques) until a new reach or release of that frame, or `cancel_option`.
 //! * `MoveCom`, `Posture`, `LookAt`, `LowerPelvis`: add a CoM, posture, gaze
 //!   (50) or pelvis task (vertical position and upright orientation) and report
 //!   convergence.
@@ -18,6 +20,7 @@
 
 use nalgebra::{DVector, Matrix3, Vector2, Vector3, Vector6};
 
+use contactgym_dynamics::kinematics::frame_placement;
 use contactgym_dynamics::spatial::Se3;
 
 use crate::contact::ContactSpec;
@@ -78,6 +81,8 @@ pub struct Behaviour {
     infeasible_run: usize,
     /// Reach only: the straight move along the normal `(t0, from, to, duration)`.
     normal_path: Option<(f64, Vector3<f64>, Vector3<f64>, f64)>,
+    /// Release only, once converged: the task holding the released frame.
+    pub hold: Option<String>,
 }
 
 /// Option tuning shared by all options.
@@ -140,6 +145,7 @@ impl Controller {
                 if !(approach.is_finite() && *approach >= 0.0) {
                     return Err(ControlError::InvalidValue { name: "approach".into(), reason: "must be finite and >= 0".into() });
                 }
+                self.drop_holds(frame(f)?);
                 let (l0, linf, beta) = self.option_params.reach_gain;
                 Some(Task {
                     name: name.clone(),
@@ -156,8 +162,27 @@ impl Controller {
                 })
             }
             OptionKind::Release { contact } => {
+                // Hold the released frame where it is: when the contact is finally
+                // dropped, this task asks for the same (zero) acceleration the
+                // non-motion constraint did, so the torques do not step.
+                let frame = self.contacts.iter().find(|c| &c.spec.name == contact).map(|c| c.spec.frame);
                 self.remove_contact(contact)?;
-                None
+                frame.map(|f| {
+                    self.drop_holds(f);
+                    Task {
+                        name: name.clone(),
+                        priority,
+                        weight: 1.0,
+                        gain: Gain::Constant { kp: 100.0, kd: None },
+                        kind: TaskKind::Pose {
+                            frame: f,
+                            mask: [true; 6],
+                            target: frame_placement(&self.model, &self.data, f),
+                            velocity: Vector6::zeros(),
+                            acceleration: Vector6::zeros(),
+                        },
+                    }
+                })
             }
             OptionKind::MoveCom { target } => Some(Task {
                 name: name.clone(),
@@ -205,7 +230,7 @@ impl Controller {
             None => None,
         };
         let phase = if matches!(kind, OptionKind::Reach { .. }) { OptionPhase::Approach } else { OptionPhase::Holding };
-        self.behaviours.push(Behaviour { id, kind, phase, started: self.time, timeout, priority, task: task_name, infeasible_run: 0, normal_path: None });
+        self.behaviours.push(Behaviour { id, kind, phase, started: self.time, timeout, priority, task: task_name, infeasible_run: 0, normal_path: None, hold: None });
         Ok(id)
     }
 
@@ -222,7 +247,7 @@ impl Controller {
     /// Stops an option and removes its task (its contact, if made, stays).
     pub fn cancel_option(&mut self, id: usize) {
         if let Some(b) = self.behaviours.iter_mut().find(|b| b.id == id) {
-            if let Some(t) = b.task.take() {
+            for t in [b.task.take(), b.hold.take()].into_iter().flatten() {
                 self.tasks.retain(|x| x.name != t);
             }
             if !matches!(b.phase, OptionPhase::Done(_)) {
@@ -259,11 +284,31 @@ impl Controller {
 
     fn finish_option(&mut self, id: usize, event: OptionEvent) {
         if let Some(b) = self.behaviours.iter_mut().find(|b| b.id == id) {
+            let keep = matches!((&b.kind, event), (OptionKind::Release { .. }, OptionEvent::Converged));
             if let Some(t) = b.task.take() {
-                self.tasks.retain(|x| x.name != t);
+                if keep {
+                    // A completed release leaves its hold task in the stack (see `drop_holds`).
+                    b.hold = Some(t);
+                } else {
+                    self.tasks.retain(|x| x.name != t);
+                }
             }
             b.phase = OptionPhase::Done(event);
             self.option_events.push((id, event));
+        }
+    }
+
+    /// Removes the hold tasks that completed releases left on `frame` (a new
+    /// reach or release of that frame takes over).
+    fn drop_holds(&mut self, frame: usize) {
+        for b in &mut self.behaviours {
+            if let Some(h) = &b.hold {
+                let on_frame = self.tasks.iter().any(|t| &t.name == h && matches!(t.kind, TaskKind::Pose { frame: f, .. } if f == frame));
+                if on_frame {
+                    self.tasks.retain(|t| &t.name != h);
+                    b.hold = None;
+                }
+            }
         }
     }
 

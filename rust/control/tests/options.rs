@@ -88,12 +88,11 @@ fn reach_touch_contact_then_release() {
         last_tau = Some(out.tau.clone());
         integrate_step(&model, &mut q, &mut v, &out.ddq, ctrl.params.dt);
     }
-    // The hand's force ramps out smoothly; when the contact is finally dropped the
-    // hand passes from the non-motion constraint to the lower tasks, which is a
-    // change of the stack, not of the force (bounded here, reported in the notes).
+    // The hand's force ramps out smoothly, and when the contact is dropped the
+    // release's hold task takes over the hand: no torque step either way.
     println!("max torque step during the release: {release_jump:.2} N m, max hand force step {max_force_step:.2} N");
     assert!(max_force_step < 2.0, "hand force step {max_force_step}");
-    assert!(release_jump < 20.0, "torque jump at release {release_jump}");
+    assert!(release_jump < 5.0, "torque jump at release {release_jump}");
     assert!(!ctrl.has_contact("r_hand"));
     assert!(ctrl.drain_option_events().contains(&(rel, OptionEvent::Converged)));
 }
