@@ -7,6 +7,7 @@
 
 mod convert;
 pub mod contact;
+pub mod episode;
 pub mod error;
 mod mesh;
 pub mod params;
@@ -18,6 +19,7 @@ pub mod world;
 mod tests;
 
 pub use contact::{ContactPoint, Contactee, LinkContact, TouchEvent, TouchKind};
+pub use episode::{standing_stack, Consistency, Episode, EpisodeParams, EpisodeRecords, EpisodeStatus, StackBuilder};
 pub use error::{Result, SimError};
 pub use params::{FrictionModel, SimParams};
 pub use scene::{Param, Scene, Surface, SurfaceShape};
