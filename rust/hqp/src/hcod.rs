@@ -230,9 +230,10 @@ impl Hcod {
     }
 
     /// Factorizes the loaded rows level by level, in order: a row whose part
-    /// outside the span of the rows pivoted before it is below
-    /// `rank_tol * |a_i|` is dependent and moves to the end of its level. Runs the AVX2/FMA build of the kernels
-    /// when the processor has them.
+    /// outside the span of the rows pivoted before it is below `rank_tol`
+    /// times the largest norm of the rows of its level and the levels above is
+    /// dependent and moves to the end of its level. Runs the AVX2/FMA build
+    /// of the kernels when the processor has them.
     pub fn factorize(&mut self, rank_tol: f64) {
         #[cfg(target_arch = "x86_64")]
         if self.simd {
@@ -254,15 +255,24 @@ impl Hcod {
         let mact = self.row.len();
         let tol2 = rank_tol * rank_tol;
         let mut t = 0;
+        // Squared norm of the largest row of the levels so far: the rank test
+        // is relative to it, as the reference cascade's, not to the row's own
+        // norm. A row whose new direction is tiny next to the rows above (say a
+        // posture row almost in the span of the contact constraints near a
+        // kinematic singularity) would otherwise get a pivot of round-off size
+        // and an enormous, meaningless step along it.
+        let mut big = 0.0f64;
         for k in 0..self.levels() {
             self.col0[k] = t;
             let (s, e) = (self.start[k], self.start[k + 1]);
+            big = self.sqnorm[s..e].iter().fold(big, |a, &b| a.max(b));
+            let dep = tol2 * big;
             // Columns piv..end are still to be pivoted; end..e are dependent.
             let mut piv = s;
             let mut end = e;
             while piv < end {
                 let col = &mut self.w.as_mut_slice()[piv * n + t..(piv + 1) * n];
-                if t == n || dot(col, col) <= tol2 * self.sqnorm[piv] {
+                if t == n || dot(col, col) <= dep {
                     // Dependent on the rows pivoted so far: its part outside their
                     // span is round-off, set to zero.
                     col.fill(0.0);
@@ -287,7 +297,7 @@ impl Hcod {
                     // one is independent, and apply both in one pass.
                     let (next, others) = tail.split_at_mut(n);
                     reflect(beta, v, &mut next[t..]);
-                    if dot(&next[t + 1..], &next[t + 1..]) > tol2 * self.sqnorm[piv + 1] {
+                    if dot(&next[t + 1..], &next[t + 1..]) > dep {
                         let v2 = &mut hv_next[t + 1..n];
                         v2.copy_from_slice(&next[t + 1..]);
                         let (beta2, alpha2) = householder(v2);

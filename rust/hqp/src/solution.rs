@@ -111,7 +111,9 @@ pub struct Options {
     /// damped solution may differ slightly between backends.
     pub damping: Vec<f64>,
     /// A row is linearly dependent on the rows before it when the norm of its
-    /// component outside their span is below `rank_tolerance * |a_i|`.
+    /// component outside their span is below `rank_tolerance` times the
+    /// largest norm of the active rows of its level and the levels above (the
+    /// cascade's rule: relative to the largest held row, not to the row itself).
     pub rank_tolerance: f64,
     /// Primal and dual sign tests use `tolerance * scale`, with `scale` the
     /// largest of 1, the finite bounds and the norms of the active rows.

@@ -87,3 +87,31 @@ fn native_matches_cascade_on_stack_a_tick0() {
     assert!(warm.iterations <= 1, "warm re-solve of the same problem took {} iterations", warm.iterations);
     assert!(native.iterations <= 30, "cold solve took {} active-set changes", native.iterations);
 }
+
+/// A tick of the controller's reach-touch-release option (8 levels, the hand
+/// contact just released). Releasing a lambda >= 0 row once made the eHQP pivot
+/// a posture row almost in the span of the rows above (its own-norm-relative
+/// rank test passed): a 1e11 step, a blocked release kept by the anti-cycling
+/// rule, and a contact-force split (the least-norm level) off by 20 N from the
+/// cascade's, so the torques jumped by 100 N m between ticks.
+#[test]
+fn native_matches_cascade_x_after_a_contact_release() {
+    let h = load("options_release.json");
+    let reference = cascade::solve(&h, &Options::default()).unwrap();
+    let mut solver = ActiveSetSolver::new(Options::default());
+    let native = solver.solve(&h).unwrap().clone();
+    let scale = h.scale();
+    let dx = (&native.x - &reference.x).amax();
+    let gap = native
+        .slack_norms()
+        .iter()
+        .zip(reference.slack_norms())
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() / (1.0 + scale)));
+    println!("{} iterations, |x - x_cascade| {dx:.2e}, |x| {:.6e} vs {:.6e}, worst gap/scale {gap:.2e}", native.iterations, native.x.norm(), reference.x.norm());
+    assert_eq!(native.status, Status::Optimal);
+    assert!(gap <= 1e-9, "slack-norm gap {gap:e} of the problem scale");
+    // The least-norm level: same x, not merely the same slacks.
+    assert!(native.x.norm() <= reference.x.norm() * (1.0 + 1e-9), "native |x| {} > cascade {}", native.x.norm(), reference.x.norm());
+    assert!(dx <= 1e-6 * (1.0 + reference.x.amax()), "x differs from the cascade's by {dx:e}");
+    assert!(native.iterations <= 20, "{} active-set changes", native.iterations);
+}
