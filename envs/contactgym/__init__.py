@@ -4,6 +4,6 @@ The Rust core (``contactgym._core``) simulates the robot and runs a
 strict-priority whole-body controller; this package exposes it to Python.
 """
 
-from contactgym._core import ControlResult, Controller, GaussModel, Model, __version__
+from contactgym._core import ControlResult, Controller, Episode, GaussModel, Model, __version__
 
-__all__ = ["ControlResult", "Controller", "GaussModel", "Model", "__version__"]
+__all__ = ["ControlResult", "Controller", "Episode", "GaussModel", "Model", "__version__"]

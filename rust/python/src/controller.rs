@@ -1,8 +1,6 @@
 //! `contactgym.Controller`: the whole-body controller (stack of tasks and
 //! contacts -> hierarchical QP inverse dynamics) and its options.
 
-use std::sync::Arc;
-
 use contactgym_control::{
     ContactSpec, ControlOutput, ControlStatus, Controller, ControllerParams, Gain, OptionEvent, OptionKind, OptionPhase, Task,
     TaskKind,
@@ -20,7 +18,7 @@ use crate::model::PyModel;
 
 type Vec1<'py> = Bound<'py, PyArray1<f64>>;
 
-fn event_name(e: OptionEvent) -> &'static str {
+pub(crate) fn event_name(e: OptionEvent) -> &'static str {
     match e {
         OptionEvent::Touch => "touch",
         OptionEvent::Converged => "converged",
@@ -32,7 +30,7 @@ fn event_name(e: OptionEvent) -> &'static str {
 /// One tick's result: torques, accelerations, contact forces, slacks, status, indicators.
 #[pyclass(name = "ControlResult", module = "contactgym._core", frozen)]
 pub struct PyControlResult {
-    out: ControlOutput,
+    pub(crate) out: ControlOutput,
 }
 
 #[pymethods]
@@ -163,26 +161,22 @@ fn mask_from(obj: Option<&Bound<'_, PyAny>>, n: usize, name: &str) -> PyResult<V
     }
 }
 
-impl PyController {
-    fn model(&self) -> &Arc<Model> {
-        &self.ctrl.model
-    }
+/// Index of the model frame `name` (a `ValueError` naming it if unknown).
+pub(crate) fn frame_id(model: &Model, name: &str) -> PyResult<usize> {
+    model.frame_id(name).map_err(crate::errors::dynamics)
+}
 
-    fn frame(&self, name: &str) -> PyResult<usize> {
-        self.model().frame_id(name).map_err(crate::errors::dynamics)
-    }
-
-    fn rotation(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Matrix3<f64>> {
-        match obj {
-            None => Ok(Matrix3::identity()),
-            Some(o) => {
-                if let Ok(rpy) = vector(o, "rotation") {
-                    if rpy.len() == 3 {
-                        return Ok(rpy_to_rot(rpy[0], rpy[1], rpy[2]));
-                    }
+/// A rotation argument: a 3x3 matrix or roll-pitch-yaw; identity when absent.
+pub(crate) fn rotation_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Matrix3<f64>> {
+    match obj {
+        None => Ok(Matrix3::identity()),
+        Some(o) => {
+            if let Ok(rpy) = vector(o, "rotation") {
+                if rpy.len() == 3 {
+                    return Ok(rpy_to_rot(rpy[0], rpy[1], rpy[2]));
                 }
-                matrix3(o, "rotation")
             }
+            matrix3(o, "rotation")
         }
     }
 }
@@ -221,59 +215,7 @@ impl PyController {
         point: Option<&Bound<'_, PyAny>>,
         image_target: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let need_frame = || frame.ok_or_else(|| PyValueError::new_err(format!("task '{name}': kind '{kind}' needs frame=")));
-        let task_kind = match kind {
-            "pose" => {
-                let t = match target {
-                    Some(t) => vector3(t, "target")?,
-                    None => return Err(PyValueError::new_err(format!("task '{name}': pose needs target="))),
-                };
-                let m = mask_from(mask, 6, "mask")?;
-                TaskKind::Pose {
-                    frame: self.frame(need_frame()?)?,
-                    mask: [m[0], m[1], m[2], m[3], m[4], m[5]],
-                    target: Se3::new(Self::rotation(rotation)?, t),
-                    velocity: Vector6::zeros(),
-                    acceleration: Vector6::zeros(),
-                }
-            }
-            "com" => {
-                let t = match target {
-                    Some(t) => vector3(t, "target")?,
-                    None => return Err(PyValueError::new_err(format!("task '{name}': com needs target="))),
-                };
-                let m = mask_from(mask, 3, "mask")?;
-                TaskKind::Com { mask: [m[0], m[1], m[2]], target: t, velocity: Vector3::zeros(), acceleration: Vector3::zeros() }
-            }
-            "posture" => {
-                let nj = self.model().njoints();
-                let t = match target {
-                    Some(t) => vector(t, "target")?,
-                    None => return Err(PyValueError::new_err(format!("task '{name}': posture needs target="))),
-                };
-                TaskKind::Posture { target: DVector::from_vec(t), mask: mask_from(mask, nj, "mask")? }
-            }
-            "gaze" => {
-                let p = match point {
-                    Some(p) => vector3(p, "point")?,
-                    None => return Err(PyValueError::new_err(format!("task '{name}': gaze needs point="))),
-                };
-                let s = match image_target {
-                    Some(s) => {
-                        let s = vector(s, "image_target")?;
-                        if s.len() != 2 {
-                            return Err(PyValueError::new_err("image_target must have 2 entries"));
-                        }
-                        Vector2::new(s[0], s[1])
-                    }
-                    None => Vector2::zeros(),
-                };
-                TaskKind::Gaze { frame: self.frame(need_frame()?)?, point: p, image_target: s }
-            }
-            other => return Err(PyValueError::new_err(format!("task kind '{other}' is not one of pose, com, posture, gaze"))),
-        };
-        let task = Task { name: name.to_string(), priority, weight, gain: gain(kp, kd, adaptive), kind: task_kind };
-        self.ctrl.add_task(task).map_err(err)
+        add_task(&mut self.ctrl, name, kind, priority, weight, kp, kd, adaptive, frame, target, rotation, mask, point, image_target)
     }
 
     /// Moves a task's reference: ``target`` (position / CoM / joints), ``rotation``,
@@ -288,52 +230,7 @@ impl PyController {
         acceleration: Option<&Bound<'_, PyAny>>,
         point: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let mut task = self.ctrl.task(name).map_err(err)?.clone();
-        let v6 = |o: &Bound<'_, PyAny>, n: &str| -> PyResult<Vector6<f64>> {
-            let v = vector(o, n)?;
-            if v.len() != 6 {
-                return Err(PyValueError::new_err(format!("{n} must have 6 entries")));
-            }
-            Ok(Vector6::from_column_slice(&v))
-        };
-        match &mut task.kind {
-            TaskKind::Pose { target: t, velocity: vel, acceleration: acc, .. } => {
-                if let Some(o) = target {
-                    t.trans = vector3(o, "target")?;
-                }
-                if rotation.is_some() {
-                    t.rot = Self::rotation(rotation)?;
-                }
-                if let Some(o) = velocity {
-                    *vel = v6(o, "velocity")?;
-                }
-                if let Some(o) = acceleration {
-                    *acc = v6(o, "acceleration")?;
-                }
-            }
-            TaskKind::Com { target: t, velocity: vel, acceleration: acc, .. } => {
-                if let Some(o) = target {
-                    *t = vector3(o, "target")?;
-                }
-                if let Some(o) = velocity {
-                    *vel = vector3(o, "velocity")?;
-                }
-                if let Some(o) = acceleration {
-                    *acc = vector3(o, "acceleration")?;
-                }
-            }
-            TaskKind::Posture { target: t, .. } => {
-                if let Some(o) = target {
-                    *t = DVector::from_vec(vector(o, "target")?);
-                }
-            }
-            TaskKind::Gaze { point: p, .. } => {
-                if let Some(o) = point {
-                    *p = vector3(o, "point")?;
-                }
-            }
-        }
-        self.ctrl.update_task(task).map_err(err)
+        set_task_reference(&mut self.ctrl, name, target, rotation, velocity, acceleration, point)
     }
 
     fn remove_task(&mut self, name: &str) -> PyResult<()> {
@@ -373,34 +270,7 @@ impl PyController {
         max_normal_force: f64,
         established: bool,
     ) -> PyResult<()> {
-        let fid = self.frame(frame)?;
-        let t = match offset {
-            Some(o) => vector3(o, "offset")?,
-            None => Vector3::zeros(),
-        };
-        let pl = Se3::new(Self::rotation(offset_rotation)?, t);
-        let mut spec = match (size, vertices) {
-            (Some((lx, ly)), None) => ContactSpec::rectangle(name, fid, pl, lx, ly, mu),
-            (None, Some(vs)) => {
-                let mut s = ContactSpec::point(name, fid, pl, mu);
-                s.vertices = vs
-                    .iter()
-                    .map(|v| match v.len() {
-                        2 => Ok(Vector3::new(v[0], v[1], 0.0)),
-                        3 => Ok(Vector3::new(v[0], v[1], v[2])),
-                        n => Err(PyValueError::new_err(format!("a vertex has {n} coordinates, expected 2 or 3"))),
-                    })
-                    .collect::<PyResult<_>>()?;
-                s
-            }
-            (None, None) => ContactSpec::point(name, fid, pl, mu),
-            (Some(_), Some(_)) => return Err(PyValueError::new_err("give size= or vertices=, not both")),
-        };
-        spec.generators = generators;
-        spec.kd = kd;
-        spec.ramp_time = ramp_time;
-        spec.max_normal_force = max_normal_force;
-        if established { self.ctrl.add_established_contact(spec) } else { self.ctrl.add_contact(spec) }.map_err(err)
+        add_contact(&mut self.ctrl, name, frame, size, vertices, offset, offset_rotation, mu, generators, kd, ramp_time, max_normal_force, established)
     }
 
     /// Releases a contact: its force ramps out, then it is removed.
@@ -431,42 +301,12 @@ impl PyController {
         point: Option<&Bound<'_, PyAny>>,
         height: Option<f64>,
     ) -> PyResult<usize> {
-        let need = |what: &str| PyValueError::new_err(format!("option '{kind}' needs {what}="));
-        let option = match kind {
-            "reach" => {
-                let f = frame.ok_or_else(|| need("frame"))?;
-                let fid = self.frame(&f)?;
-                let t = vector3(target.ok_or_else(|| need("target"))?, "target")?;
-                let name = contact.unwrap_or_else(|| f.clone());
-                let spec = ContactSpec::rectangle(&name, fid, Se3::identity(), size.0, size.1, mu);
-                OptionKind::Reach { frame: f, target: Se3::new(Self::rotation(rotation)?, t), approach, contact: spec }
-            }
-            "release" => OptionKind::Release { contact: contact.ok_or_else(|| need("contact"))? },
-            "move_com" => OptionKind::MoveCom { target: vector3(target.ok_or_else(|| need("target"))?, "target")? },
-            "posture" => OptionKind::Posture { target: DVector::from_vec(vector(target.ok_or_else(|| need("target"))?, "target")?) },
-            "look_at" => OptionKind::LookAt {
-                frame: frame.ok_or_else(|| need("frame"))?,
-                point: vector3(point.ok_or_else(|| need("point"))?, "point")?,
-            },
-            "lower_pelvis" => OptionKind::LowerPelvis { frame: frame.ok_or_else(|| need("frame"))?, height: height.ok_or_else(|| need("height"))? },
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "option kind '{other}' is not one of reach, release, move_com, posture, look_at, lower_pelvis"
-                )))
-            }
-        };
-        self.ctrl.start_option(option, priority, timeout).map_err(err)
+        start_option(&mut self.ctrl, kind, priority, timeout, frame, target, rotation, approach, contact, size, mu, point, height)
     }
 
     /// ``"approach"``, ``"normal"``, ``"holding"`` or the terminal event name.
     fn option_status(&self, id: usize) -> PyResult<String> {
-        let b = self.ctrl.option(id).ok_or_else(|| PyValueError::new_err(format!("unknown option id {id}")))?;
-        Ok(match b.phase {
-            OptionPhase::Approach => "approach".into(),
-            OptionPhase::Normal => "normal".into(),
-            OptionPhase::Holding => "holding".into(),
-            OptionPhase::Done(e) => event_name(e).into(),
-        })
+        option_status(&self.ctrl, id)
     }
 
     /// Signals a touch of ``frame``'s body (from a simulator).
@@ -495,6 +335,237 @@ impl PyController {
     fn dt(&self) -> f64 {
         self.ctrl.params.dt
     }
+}
+
+// The controller API shared by `Controller` and `Episode` (see `crate::episode`).
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn add_task(
+    ctrl: &mut Controller,
+    name: &str,
+    kind: &str,
+    priority: i32,
+    weight: f64,
+    kp: f64,
+    kd: Option<f64>,
+    adaptive: Option<(f64, f64, f64)>,
+    frame: Option<&str>,
+    target: Option<&Bound<'_, PyAny>>,
+    rotation: Option<&Bound<'_, PyAny>>,
+    mask: Option<&Bound<'_, PyAny>>,
+    point: Option<&Bound<'_, PyAny>>,
+    image_target: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let need_frame = || frame.ok_or_else(|| PyValueError::new_err(format!("task '{name}': kind '{kind}' needs frame=")));
+    let task_kind = match kind {
+        "pose" => {
+            let t = match target {
+                Some(t) => vector3(t, "target")?,
+                None => return Err(PyValueError::new_err(format!("task '{name}': pose needs target="))),
+            };
+            let m = mask_from(mask, 6, "mask")?;
+            TaskKind::Pose {
+                frame: frame_id(&ctrl.model, need_frame()?)?,
+                mask: [m[0], m[1], m[2], m[3], m[4], m[5]],
+                target: Se3::new(rotation_arg(rotation)?, t),
+                velocity: Vector6::zeros(),
+                acceleration: Vector6::zeros(),
+            }
+        }
+        "com" => {
+            let t = match target {
+                Some(t) => vector3(t, "target")?,
+                None => return Err(PyValueError::new_err(format!("task '{name}': com needs target="))),
+            };
+            let m = mask_from(mask, 3, "mask")?;
+            TaskKind::Com { mask: [m[0], m[1], m[2]], target: t, velocity: Vector3::zeros(), acceleration: Vector3::zeros() }
+        }
+        "posture" => {
+            let nj = ctrl.model.njoints();
+            let t = match target {
+                Some(t) => vector(t, "target")?,
+                None => return Err(PyValueError::new_err(format!("task '{name}': posture needs target="))),
+            };
+            TaskKind::Posture { target: DVector::from_vec(t), mask: mask_from(mask, nj, "mask")? }
+        }
+        "gaze" => {
+            let p = match point {
+                Some(p) => vector3(p, "point")?,
+                None => return Err(PyValueError::new_err(format!("task '{name}': gaze needs point="))),
+            };
+            let s = match image_target {
+                Some(s) => {
+                    let s = vector(s, "image_target")?;
+                    if s.len() != 2 {
+                        return Err(PyValueError::new_err("image_target must have 2 entries"));
+                    }
+                    Vector2::new(s[0], s[1])
+                }
+                None => Vector2::zeros(),
+            };
+            TaskKind::Gaze { frame: frame_id(&ctrl.model, need_frame()?)?, point: p, image_target: s }
+        }
+        other => return Err(PyValueError::new_err(format!("task kind '{other}' is not one of pose, com, posture, gaze"))),
+    };
+    let task = Task { name: name.to_string(), priority, weight, gain: gain(kp, kd, adaptive), kind: task_kind };
+    ctrl.add_task(task).map_err(err)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn set_task_reference(
+    ctrl: &mut Controller,
+    name: &str,
+    target: Option<&Bound<'_, PyAny>>,
+    rotation: Option<&Bound<'_, PyAny>>,
+    velocity: Option<&Bound<'_, PyAny>>,
+    acceleration: Option<&Bound<'_, PyAny>>,
+    point: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let mut task = ctrl.task(name).map_err(err)?.clone();
+    let v6 = |o: &Bound<'_, PyAny>, n: &str| -> PyResult<Vector6<f64>> {
+        let v = vector(o, n)?;
+        if v.len() != 6 {
+            return Err(PyValueError::new_err(format!("{n} must have 6 entries")));
+        }
+        Ok(Vector6::from_column_slice(&v))
+    };
+    match &mut task.kind {
+        TaskKind::Pose { target: t, velocity: vel, acceleration: acc, .. } => {
+            if let Some(o) = target {
+                t.trans = vector3(o, "target")?;
+            }
+            if rotation.is_some() {
+                t.rot = rotation_arg(rotation)?;
+            }
+            if let Some(o) = velocity {
+                *vel = v6(o, "velocity")?;
+            }
+            if let Some(o) = acceleration {
+                *acc = v6(o, "acceleration")?;
+            }
+        }
+        TaskKind::Com { target: t, velocity: vel, acceleration: acc, .. } => {
+            if let Some(o) = target {
+                *t = vector3(o, "target")?;
+            }
+            if let Some(o) = velocity {
+                *vel = vector3(o, "velocity")?;
+            }
+            if let Some(o) = acceleration {
+                *acc = vector3(o, "acceleration")?;
+            }
+        }
+        TaskKind::Posture { target: t, .. } => {
+            if let Some(o) = target {
+                *t = DVector::from_vec(vector(o, "target")?);
+            }
+        }
+        TaskKind::Gaze { point: p, .. } => {
+            if let Some(o) = point {
+                *p = vector3(o, "point")?;
+            }
+        }
+    }
+    ctrl.update_task(task).map_err(err)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn add_contact(
+    ctrl: &mut Controller,
+    name: &str,
+    frame: &str,
+    size: Option<(f64, f64)>,
+    vertices: Option<Vec<Vec<f64>>>,
+    offset: Option<&Bound<'_, PyAny>>,
+    offset_rotation: Option<&Bound<'_, PyAny>>,
+    mu: f64,
+    generators: usize,
+    kd: f64,
+    ramp_time: f64,
+    max_normal_force: f64,
+    established: bool,
+) -> PyResult<()> {
+    let fid = frame_id(&ctrl.model, frame)?;
+    let t = match offset {
+        Some(o) => vector3(o, "offset")?,
+        None => Vector3::zeros(),
+    };
+    let pl = Se3::new(rotation_arg(offset_rotation)?, t);
+    let mut spec = match (size, vertices) {
+        (Some((lx, ly)), None) => ContactSpec::rectangle(name, fid, pl, lx, ly, mu),
+        (None, Some(vs)) => {
+            let mut s = ContactSpec::point(name, fid, pl, mu);
+            s.vertices = vs
+                .iter()
+                .map(|v| match v.len() {
+                    2 => Ok(Vector3::new(v[0], v[1], 0.0)),
+                    3 => Ok(Vector3::new(v[0], v[1], v[2])),
+                    n => Err(PyValueError::new_err(format!("a vertex has {n} coordinates, expected 2 or 3"))),
+                })
+                .collect::<PyResult<_>>()?;
+            s
+        }
+        (None, None) => ContactSpec::point(name, fid, pl, mu),
+        (Some(_), Some(_)) => return Err(PyValueError::new_err("give size= or vertices=, not both")),
+    };
+    spec.generators = generators;
+    spec.kd = kd;
+    spec.ramp_time = ramp_time;
+    spec.max_normal_force = max_normal_force;
+    if established { ctrl.add_established_contact(spec) } else { ctrl.add_contact(spec) }.map_err(err)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn start_option(
+    ctrl: &mut Controller,
+    kind: &str,
+    priority: i32,
+    timeout: f64,
+    frame: Option<String>,
+    target: Option<&Bound<'_, PyAny>>,
+    rotation: Option<&Bound<'_, PyAny>>,
+    approach: f64,
+    contact: Option<String>,
+    size: (f64, f64),
+    mu: f64,
+    point: Option<&Bound<'_, PyAny>>,
+    height: Option<f64>,
+) -> PyResult<usize> {
+    let need = |what: &str| PyValueError::new_err(format!("option '{kind}' needs {what}="));
+    let option = match kind {
+        "reach" => {
+            let f = frame.ok_or_else(|| need("frame"))?;
+            let fid = frame_id(&ctrl.model, &f)?;
+            let t = vector3(target.ok_or_else(|| need("target"))?, "target")?;
+            let name = contact.unwrap_or_else(|| f.clone());
+            let spec = ContactSpec::rectangle(&name, fid, Se3::identity(), size.0, size.1, mu);
+            OptionKind::Reach { frame: f, target: Se3::new(rotation_arg(rotation)?, t), approach, contact: spec }
+        }
+        "release" => OptionKind::Release { contact: contact.ok_or_else(|| need("contact"))? },
+        "move_com" => OptionKind::MoveCom { target: vector3(target.ok_or_else(|| need("target"))?, "target")? },
+        "posture" => OptionKind::Posture { target: DVector::from_vec(vector(target.ok_or_else(|| need("target"))?, "target")?) },
+        "look_at" => OptionKind::LookAt {
+            frame: frame.ok_or_else(|| need("frame"))?,
+            point: vector3(point.ok_or_else(|| need("point"))?, "point")?,
+        },
+        "lower_pelvis" => OptionKind::LowerPelvis { frame: frame.ok_or_else(|| need("frame"))?, height: height.ok_or_else(|| need("height"))? },
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "option kind '{other}' is not one of reach, release, move_com, posture, look_at, lower_pelvis"
+            )))
+        }
+    };
+    ctrl.start_option(option, priority, timeout).map_err(err)
+}
+
+pub(crate) fn option_status(ctrl: &Controller, id: usize) -> PyResult<String> {
+    let b = ctrl.option(id).ok_or_else(|| PyValueError::new_err(format!("unknown option id {id}")))?;
+    Ok(match b.phase {
+        OptionPhase::Approach => "approach".into(),
+        OptionPhase::Normal => "normal".into(),
+        OptionPhase::Holding => "holding".into(),
+        OptionPhase::Done(e) => event_name(e).into(),
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

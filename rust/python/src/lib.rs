@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 mod bench;
 mod controller;
 mod convert;
+mod episode;
 mod errors;
 mod gauss;
 mod hqp;
@@ -20,6 +21,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     gauss::register(m)?;
     hqp::register(m)?;
     controller::register(m)?;
+    episode::register(m)?;
     bench::register(m)?;
     Ok(())
 }

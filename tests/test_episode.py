@@ -1,0 +1,90 @@
+"""The closed loop through the Python bindings: standing 0.5 s, a push, bad input
+(non-finite torques, divergence) ending the episode with a status, reset."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import contactgym
+
+ROOT = Path(__file__).resolve().parent.parent
+HUMANOID = ROOT / "models" / "humanoid" / "humanoid.urdf"
+FLOOR = ROOT / "models" / "scenes" / "floor.toml"
+
+
+@pytest.fixture(scope="module")
+def model():
+    return contactgym.Model.from_urdf(HUMANOID)
+
+
+def test_stands_for_half_a_second(model):
+    ep = contactgym.Episode(model, str(FLOOR))
+    assert ep.control_dt == pytest.approx(0.002) and ep.physics_dt == pytest.approx(0.001)
+    com0 = model.com(ep.q)
+    out = ep.step(250)
+    assert out["status"] == "running", out["status_detail"]
+    assert out["ticks"] == 250 and out["time"] == pytest.approx(0.5)
+    assert np.linalg.norm(out["com"] - com0) < 5e-3
+    assert sorted(out["contacts"]) == ["l_foot", "r_foot"]
+    rec = ep.records()
+    assert rec["time"].shape == (250,) and rec["com"].shape == (250, 3)
+    assert np.all(np.isfinite(rec["qdd_err"]))
+    # The feet carry the weight, in the controller and in the simulator.
+    weight = 9.81 * model.mass
+    last = rec["contact_tick"] == 249
+    assert rec["normal_force_pred"][last].sum() == pytest.approx(weight, rel=0.02)
+    assert rec["normal_force_sim"][last].sum() == pytest.approx(weight, rel=0.02)
+    c = ep.consistency(start=100)
+    assert c["normal_force_rel"] < 0.05
+
+
+def test_push_is_recovered(model):
+    ep = contactgym.Episode(model)
+    ep.step(150)
+    target = model.com(ep.q)
+    ep.push("chest", [50.0, 0.0, 0.0], duration=0.1)
+    out = ep.step(1000)
+    assert out["status"] == "running", out["status_detail"]
+    assert np.linalg.norm(out["com"] - target) < 5e-3
+    assert np.abs(out["v"]).max() < 0.05
+
+
+def test_bad_input_ends_the_episode_and_reset_works(model):
+    ep = contactgym.Episode(model)
+    ep.step(20)
+    bias = np.zeros(len(model.joint_names))
+    bias[2] = np.nan
+    ep.set_torque_bias(bias)
+    out = ep.step(10)
+    assert out["status"] == "non_finite" and "tau[2]" in out["status_detail"]
+    assert np.all(np.isfinite(out["q"])) and np.all(np.isfinite(out["v"]))
+    assert ep.step(10)["ticks"] == 20  # ended: nothing runs
+    ep.set_torque_bias(np.full(len(model.joint_names), 1e5))
+    ep.reset()
+    out = ep.step(200)
+    assert out["status"] == "diverged"
+    assert np.all(np.isfinite(out["q"]))
+    ep.set_torque_bias(None)
+    ep.reset()
+    assert ep.status == "running" and ep.ticks == 0
+    assert ep.step(50)["status"] == "running"
+    with pytest.raises(ValueError):
+        ep.set_torque_bias([1.0, 2.0])
+    with pytest.raises(ValueError):
+        ep.reset(q=[0.0, 1.0])
+    with pytest.raises(ValueError):
+        ep.push("no_such_link", [1.0, 0.0, 0.0])
+    with pytest.raises(ValueError):
+        contactgym.Episode(model, control_dt=0.003, physics_dt=0.002)
+    with pytest.raises(ValueError):
+        ep.start_option("no_such_option")
+
+
+def test_option_api_is_the_controllers(model):
+    ep = contactgym.Episode(model)
+    oid = ep.start_option("look_at", frame="head_camera", point=[1.5, 0.3, 1.0], priority=25, timeout=0.2)
+    assert ep.option_status(oid) == "holding"
+    out = ep.step(150)
+    assert (oid, "timed_out") in out["events"] or (oid, "converged") in out["events"]
+    assert "posture" in ep.task_names
