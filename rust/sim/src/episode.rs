@@ -48,7 +48,9 @@
 //! Control 2 ms, physics 1 ms (two physics steps per tick, the torques held), one
 //! rapier solver substep (`SimParams`' defaults). Measured on the reach to a wall
 //! (dev profile, approach phase; qdd relative error as ratio of means / per-tick
-//! median) and standing:
+//! median) and standing, with the HQP before commit d2a30bd (whose round-off
+//! pivots caused bursts of sole chatter; since then the default stands 3 s with
+//! 0.016 mm slip and a 0.03 mm CoM error):
 //!
 //! | control / physics / substeps | qdd mean-ratio | qdd median | normal forces | standing 3 s |
 //! |---|---|---|---|---|

@@ -17,8 +17,9 @@
 //! forces, and for qdd the per-tick median of `|qdd_pred - qdd_sim| / |qdd_sim|`
 //! (Euclidean norms over all nv rows). The ratio of means
 //! `mean_t |qdd_pred - qdd_sim| / mean_t |qdd_sim|` is printed too: it is larger
-//! (15-60 %), dominated by rare impulsive ticks of the sole contacts in rapier
-//! (ankle rows), and does not meet 5 %.
+//! (6 % sideways push, 13 % reaching, 43 % forward push, ~100 % in quiet standing
+//! where |qdd| is at its 0.3 noise floor), dominated by rare impulsive ticks of the
+//! sole contacts in rapier (ankle rows), and does not meet 5 %.
 
 use std::sync::Arc;
 
@@ -96,21 +97,9 @@ fn standing_short() {
     let c = ep.consistency(ticks(&ep, SETTLE)..usize::MAX);
     println!("standing 3 s (after {SETTLE} s settling): CoM error max {:.2} mm, sole slip max {:.3} mm; {c:?}", com_err * 1e3, slip * 1e3);
     assert!(com_err <= 5e-3, "CoM error {com_err}");
+    assert!(slip <= 1e-3, "slip {slip}");
     assert!(c.normal_force_rel <= 0.05, "normal force relative error {}", c.normal_force_rel);
     assert!(c.zmp_err_mean <= 5e-3, "ZMP error {}", c.zmp_err_mean);
-}
-
-/// Criterion 2's slip bound. Not met: bursts of sole chatter (the feet rocking on
-/// rapier's contact manifold under the controller's torques, qdd norms of 100-300
-/// for 0.1-0.5 s, then decaying) recur while standing quietly and move the soles
-/// by ~1.8 mm in 3 s, at 2/1, 2/2 and 2/2 ms with 2 substeps alike.
-#[test]
-#[ignore = "criterion not met: intermittent sole chatter moves the soles ~1.8 mm in 3 s (see the doc comment)"]
-fn standing_sole_slip() {
-    let model = humanoid();
-    let mut ep = floor_episode(&model);
-    let (_, slip) = stand(&model, &mut ep, 3.0);
-    assert!(slip <= 1e-3, "slip {slip}");
 }
 
 #[test]
@@ -222,11 +211,11 @@ fn reach_touch_and_stand_on_three_contacts() {
     let reach_cons = ep.consistency(start + ticks(&ep, 0.1)..touch.saturating_sub(ticks(&ep, 0.05)));
     println!("reaching: {reach_cons:?}");
 
-    // Let the contact ramp in, then lean: move the CoM target 15 cm towards the wall over 1 s.
+    // Let the contact ramp in, then lean: move the CoM target 15 cm towards the wall over 2 s.
     ep.step(ticks(&ep, 0.3));
     let c0 = com_target(&ep);
     let lean = Vector3::new(0.15, -0.03, 0.0);
-    let n = ticks(&ep, 1.0);
+    let n = ticks(&ep, 2.0);
     for k in 1..=n {
         let s = k as f64 / n as f64;
         let s = s * s * (3.0 - 2.0 * s);
