@@ -6,7 +6,7 @@ Subcommands:
     Prints a summary of a robot model: name, sizes, mass, centre of mass, every
     joint with its limits, and the frames.
 
-``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced] [--suites dynamics,hqp]``
+``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced] [--suites dynamics,hqp,controller]``
     Times the Rust algorithms (GIL released, per-call wall clock) and prints a
     table, or with ``--json`` exactly one JSON object on stdout::
 
@@ -16,7 +16,9 @@ Subcommands:
 
 The ``dynamics`` suite runs on each model; the ``hqp`` suite runs on the
 stored corpus of controller-shaped hierarchies (``rust/hqp/benches/data`` in
-the repository, or ``$CONTACTGYM_HQP_CORPUS``).
+the repository, or ``$CONTACTGYM_HQP_CORPUS``); the ``controller`` suite times
+the whole control tick (``controller.tick``) on the reference stacks (a)
+(humanoid) and (b) (talos_reduced).
 
 ``MODEL`` is ``humanoid`` (this project's ``models/humanoid/humanoid.urdf``),
 ``talos_reduced`` (from the ``example-robot-data`` package, if installed), or a
@@ -43,7 +45,7 @@ from contactgym import _core
 #: Models known by name; anything else given as MODEL is read as a URDF path.
 KNOWN_MODELS = ("humanoid", "talos_reduced")
 #: Benchmark suites of ``contactgym bench``.
-SUITES = ("dynamics", "hqp")
+SUITES = ("dynamics", "hqp", "controller")
 
 _TALOS_IN_PACKAGE = "cmeel.prefix/share/example-robot-data/robots/talos_data/robots/talos_reduced.urdf"
 
@@ -186,7 +188,14 @@ def run_bench(
             if not found:
                 note(f"the HQP corpus {corpus} holds no *.json problem")
             results.extend(found)
-    except ValueError as e:
+        if "controller" in suites:
+            results.extend(_core.bench_controller(str(humanoid_urdf()), "humanoid", "a", seconds))
+            talos = talos_urdf()
+            if talos is None:
+                note("skipping controller stack (b): the example-robot-data package is not installed")
+            else:
+                results.extend(_core.bench_controller(str(talos), "talos_reduced", "b", seconds))
+    except (ValueError, RuntimeError) as e:
         raise CliError(str(e)) from e
     return {"machine": machine_info(), "results": results}
 
@@ -337,7 +346,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--suites",
         default=",".join(SUITES),
-        help="comma-separated benchmark suites: dynamics (per model), hqp (the stored corpus); default: all",
+        help="comma-separated benchmark suites: dynamics (per model), hqp (the stored corpus), "
+        "controller (the whole tick on stacks (a) and (b)); default: all",
     )
     bench.set_defaults(func=cmd_bench)
     return parser

@@ -1,5 +1,5 @@
-//! Timing entry points for `contactgym bench`: `_core.bench_dynamics` and
-//! `_core.bench_hqp`.
+//! Timing entry points for `contactgym bench`: `_core.bench_dynamics`,
+//! `_core.bench_hqp` and `_core.bench_controller`.
 //!
 //! Both time Rust calls with the GIL released and return one dict per benchmark
 //! in the format of DESIGN.md: `{"name", "model", "size", "mean_us",
@@ -7,6 +7,8 @@
 //! [`contactgym_dynamics::timing::time`]; the HQP uses the corpus timing of
 //! [`contactgym_hqp::corpus::bench_corpus`].
 
+use contactgym_control::stacks;
+use contactgym_dynamics::gauss::{Chart, GaussModel};
 use contactgym_dynamics::timing::{self, Timing};
 use contactgym_dynamics::{aba, crba, jacobian, kinematics, rnea, Data, Model, Reference};
 use contactgym_hqp::corpus::{self, CorpusProblem};
@@ -128,7 +130,89 @@ fn dynamics_records(model: &Model, label: &str, seconds: f64) -> Result<Vec<Reco
     let mut jsize = size.clone();
     jsize.push(("frames", nframes));
     out.push(rec("dynamics.frame_jacobians", t, &jsize));
+    // The Gauss-principle formulation on the quaternion chart: M (25) + N (26), and forward dynamics.
+    let gauss = GaussModel::new(std::sync::Arc::new(model.clone()), Chart::Quaternion)?;
+    let mut gdata = gauss.data();
+    let (x, xd) = gauss.from_tangent(q, &v)?;
+    let (x, xd) = (x.as_slice().to_vec(), xd.as_slice().to_vec());
+    let u = &tau[6..];
+    gauss.forward(&mut gdata, &x, &xd, u, &[])?;
+    let mut gsize = size.clone();
+    gsize.push(("nx", gauss.nx));
+    let t = timing::time(MIN_ITERS, seconds, || {
+        let _ = std::hint::black_box(gauss.compute_terms(&mut gdata, &x, &xd));
+    });
+    out.push(rec("dynamics.gauss_mass_n", t, &gsize));
+    let t = timing::time(MIN_ITERS, seconds, || {
+        let _ = std::hint::black_box(gauss.forward(&mut gdata, &x, &xd, u, &[]));
+    });
+    out.push(rec("dynamics.gauss_forward", t, &gsize));
     Ok(out)
+}
+
+/// Times the whole controller tick (`controller.tick`: build the HQP from the
+/// state and the stack, solve it warm, read the outputs) on a reference stack
+/// of `contactgym_control::stacks`: ``"a"`` (the humanoid: feet, CoM, chest,
+/// hands, gaze, posture, limits, damping) or ``"b"`` (talos_reduced, TSID's
+/// demo stack). The state follows the controller's own QP-integrated motion.
+/// ``size`` holds ``nv``, ``variables``, ``levels`` and ``rows``.
+#[pyfunction]
+#[pyo3(signature = (urdf_path, model_label, stack, seconds = 1.0))]
+fn bench_controller<'py>(
+    py: Python<'py>,
+    urdf_path: std::path::PathBuf,
+    model_label: &str,
+    stack: &str,
+    seconds: f64,
+) -> PyResult<Bound<'py, PyList>> {
+    let seconds = check_seconds(seconds)?;
+    if stack != "a" && stack != "b" {
+        return Err(PyValueError::new_err(format!("stack must be 'a' or 'b', got '{stack}'")));
+    }
+    let path = urdf_path.to_string_lossy().to_string();
+    let (label, stack) = (model_label.to_string(), stack.to_string());
+    let record = py.detach(move || -> Result<Record, contactgym_control::ControlError> {
+        let model = std::sync::Arc::new(Model::from_urdf_file(&path, true)?);
+        let (mut q, mut ctrl) = if stack == "a" {
+            let q = stacks::humanoid_standing(&model)?;
+            let c = stacks::stack_a(&model, &q)?;
+            (q, c)
+        } else {
+            let q = stacks::talos_standing(&model)?;
+            let c = stacks::stack_b(&model, &q)?;
+            (q, c)
+        };
+        let mut v = nalgebra::DVector::zeros(model.nv);
+        let dt = ctrl.params.dt;
+        // Warm-up ticks: shapes, cone facets, the first (cold) active set.
+        for _ in 0..10 {
+            let ddq = ctrl.compute(q.as_slice(), v.as_slice())?.ddq.clone();
+            v += ddq * dt;
+            q = kinematics::integrate(&model, q.as_slice(), (&v * dt).as_slice())?;
+        }
+        let h = ctrl.hierarchy();
+        let size = vec![
+            ("nv", model.nv),
+            ("variables", h.n),
+            ("levels", h.levels.len()),
+            ("rows", h.levels.iter().map(|l| l.rows()).sum()),
+        ];
+        let mut failure = None;
+        let t = timing::time(MIN_ITERS, seconds, || match ctrl.compute(q.as_slice(), v.as_slice()) {
+            Ok(out) => {
+                v.axpy(dt, &out.ddq, 1.0);
+                if let Ok(next) = kinematics::integrate(&model, q.as_slice(), (&v * dt).as_slice()) {
+                    q = next;
+                }
+            }
+            Err(e) => failure = Some(e),
+        });
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        Ok(Record { name: "controller.tick".into(), model: format!("{label} stack ({stack})"), size, timing: t })
+    });
+    records_to_py(py, vec![record.map_err(crate::errors::control)?])
 }
 
 /// Times `dynamics.rnea`, `dynamics.crba`, `dynamics.aba`, `dynamics.nle` and
@@ -237,5 +321,6 @@ fn bench_hqp<'py>(py: Python<'py>, corpus_dir: std::path::PathBuf, seconds: f64)
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_dynamics, m)?)?;
     m.add_function(wrap_pyfunction!(bench_hqp, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_controller, m)?)?;
     Ok(())
 }
