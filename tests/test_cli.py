@@ -13,7 +13,10 @@ import pytest
 import contactgym
 
 HUMANOID = Path(__file__).resolve().parent.parent / "models" / "humanoid" / "humanoid.urdf"
-DYNAMICS = {"dynamics.rnea", "dynamics.crba", "dynamics.aba", "dynamics.nle", "dynamics.frame_jacobians"}
+DYNAMICS = {
+    "dynamics.rnea", "dynamics.crba", "dynamics.aba", "dynamics.nle", "dynamics.frame_jacobians",
+    "dynamics.gauss_mass_n", "dynamics.gauss_forward",
+}
 HQP = {"hqp.active_set.cold", "hqp.active_set.warm", "hqp.clarabel"}
 
 
@@ -39,7 +42,7 @@ def test_bench_json_schema_and_positive_numbers():
     assert isinstance(machine["cores"], int) and machine["cores"] >= 1
 
     results = report["results"]
-    assert {r["name"] for r in results} >= DYNAMICS | HQP
+    assert {r["name"] for r in results} >= DYNAMICS | HQP | {"controller.tick"}
     model = contactgym.Model.from_urdf(str(HUMANOID))
     for r in results:
         assert set(r) >= {"name", "model", "size", "mean_us", "median_us", "p99_us", "n"}, r
@@ -51,6 +54,9 @@ def test_bench_json_schema_and_positive_numbers():
         if r["name"].startswith("dynamics."):
             assert r["model"] == "humanoid" and r["n"] >= 100
             assert r["size"]["nq"] == model.nq and r["size"]["nv"] == model.nv
+        elif r["name"] == "controller.tick":
+            assert r["model"].startswith(("humanoid stack (a)", "talos_reduced stack (b)")), r
+            assert r["size"]["nv"] >= model.nv and r["size"]["variables"] > r["size"]["nv"], r
         else:
             assert r["name"] in HQP, r
             assert set(r["size"]) == {"n", "levels", "equalities", "inequalities"}, r
