@@ -109,9 +109,10 @@ pub struct GaussData {
     jr: Vec<DMatrix<f64>>,
     jt_dot: Vec<DMatrix<f64>>,
     jr_dot: Vec<DMatrix<f64>>,
-    /// Scratch: compact products and a 3 x w buffer per body.
-    block: Vec<DMatrix<f64>>,
+    /// Scratch: a 3 x w buffer and the stacked 6 x w factors of `M` and `N` per body.
     scratch: Vec<DMatrix<f64>>,
+    stack_a: Vec<DMatrix<f64>>,
+    stack_b: Vec<DMatrix<f64>>,
     kkt: DMatrix<f64>,
     kkt_rhs: DVector<f64>,
 }
@@ -183,8 +184,9 @@ impl GaussModel {
             jr: per_body(|_| 3),
             jt_dot: per_body(|_| 3),
             jr_dot: per_body(|_| 3),
-            block: per_body(|w| w),
             scratch: per_body(|_| 3),
+            stack_a: per_body(|_| 6),
+            stack_b: per_body(|_| 6),
             kkt: DMatrix::zeros(nx + c, nx + c),
             kkt_rhs: DVector::zeros(nx + c),
         }
@@ -417,26 +419,52 @@ impl GaussModel {
             let (mut jtd, mut jrd) = (std::mem::take(&mut data.jt_dot[k]), std::mem::take(&mut data.jr_dot[k]));
             self.body_jacobians(data, k, &com, &mut jt, &mut jr, Some((&mut jtd, &mut jrd)));
             let cols = &self.columns[k];
-            let block = &mut data.block[k];
-            let scratch = &mut data.scratch[k];
-            // M += m J_t^T J_t + J_r^T I_c J_r (eq. (25)).
-            block.gemm_tr(m, &jt, &jt, 0.0);
-            scratch.gemm(1.0, &i_com, &jr, 0.0);
-            block.gemm_tr(1.0, &jr, scratch, 1.0);
-            scatter(&mut data.mass_matrix, cols, block);
-            // omega_k (body axes) = J_r xdot.
+            let (a6, b6) = (&mut data.stack_a[k], &mut data.stack_b[k]);
+            // omega_k (body axes) = J_r xdot, and I_c omega.
             let mut omega = Vector3::zeros();
             for (c, &col) in cols.iter().enumerate() {
                 omega += Vector3::new(jr[(0, c)], jr[(1, c)], jr[(2, c)]) * xdot[col];
             }
-            let iw = i_com * omega;
-            // N += m J_t^T Jdot_t + J_r^T I_c Jdot_r - J_r^T [(I_c w) x] J_r (eq. (26)).
-            block.gemm_tr(m, &jt, &jtd, 0.0);
-            scratch.gemm(1.0, &i_com, &jrd, 0.0);
-            block.gemm_tr(1.0, &jr, scratch, 1.0);
-            scratch.gemm(1.0, &crate::spatial::skew(&iw), &jr, 0.0);
-            block.gemm_tr(-1.0, &jr, scratch, 1.0);
-            scatter(&mut data.n_matrix, cols, block);
+            let iwx = crate::spatial::skew(&(i_com * omega));
+            // A = [J_t; J_r]. M += A^T [m J_t; I_c J_r] (eq. (25)) and
+            // N += A^T [m Jdot_t; I_c Jdot_r - [(I_c w) x] J_r] (eq. (26)): one product each.
+            for c in 0..cols.len() {
+                let r = Vector3::new(jr[(0, c)], jr[(1, c)], jr[(2, c)]);
+                let ir = i_com * r;
+                for i in 0..3 {
+                    a6[(i, c)] = jt[(i, c)];
+                    a6[(3 + i, c)] = r[i];
+                    b6[(i, c)] = m * jt[(i, c)];
+                    b6[(3 + i, c)] = ir[i];
+                }
+            }
+            // M is symmetric: accumulate the upper triangle of A^T B and mirror it.
+            let w = cols.len();
+            for j in 0..w {
+                let bj = b6.column(j);
+                for i in 0..=j {
+                    let v = a6.column(i).dot(&bj);
+                    data.mass_matrix[(cols[i], cols[j])] += v;
+                    if i != j {
+                        data.mass_matrix[(cols[j], cols[i])] += v;
+                    }
+                }
+            }
+            for c in 0..cols.len() {
+                let r = Vector3::new(jr[(0, c)], jr[(1, c)], jr[(2, c)]);
+                let rd = Vector3::new(jrd[(0, c)], jrd[(1, c)], jrd[(2, c)]);
+                let n_ang = i_com * rd - iwx * r;
+                for i in 0..3 {
+                    b6[(i, c)] = m * jtd[(i, c)];
+                    b6[(3 + i, c)] = n_ang[i];
+                }
+            }
+            for j in 0..w {
+                let bj = b6.column(j);
+                for i in 0..w {
+                    data.n_matrix[(cols[i], cols[j])] += a6.column(i).dot(&bj);
+                }
+            }
             data.jt[k] = jt;
             data.jr[k] = jr;
             data.jt_dot[k] = jtd;
@@ -582,11 +610,3 @@ pub struct InverseDynamics {
     pub base_residual: DVector<f64>,
 }
 
-/// `target[cols[i], cols[j]] += block[i, j]`.
-fn scatter(target: &mut DMatrix<f64>, cols: &[usize], block: &DMatrix<f64>) {
-    for (j, &cj) in cols.iter().enumerate() {
-        for (i, &ci) in cols.iter().enumerate() {
-            target[(ci, cj)] += block[(i, j)];
-        }
-    }
-}
