@@ -59,10 +59,11 @@
 //! | 2 ms / 1 ms / 1 | 16 % | 2.0 % | 0.1 % | stands (the default) |
 //! | 1 ms / 1 ms / 1 | 28 % | 0.7 % | 0.2 % | stands |
 //!
-//! rapier's step cost is dominated by the multibody factorisation, nearly
-//! independent of `dt`; the controller tick costs about as much as a physics
-//! step. 2 ms / 1 ms keeps the simulator at its validated 1 ms step (contact
-//! accuracy, no foot chatter) and halves the controller's share against 1 ms / 1 ms.
+//! rapier's step cost (~0.4 ms, release) is dominated by the multibody
+//! factorisation, nearly independent of `dt`; a controller tick is ~0.13 ms.
+//! 2 ms / 1 ms keeps the simulator at its validated 1 ms step and halves the
+//! controller's share against 1 ms / 1 ms (real-time factor ~2.2 vs ~1.8; 2 ms /
+//! 2 ms runs at ~3.7). See the crate README for the benchmark figures.
 
 use std::sync::Arc;
 use std::time::Instant;
