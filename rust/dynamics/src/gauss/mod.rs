@@ -40,7 +40,7 @@ mod tangent;
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 pub use chart::Chart;
 use chart::{j_omega_column, j_omega_column_dot, MAX_D};
@@ -111,8 +111,8 @@ pub struct GaussData {
     jr_dot: Vec<DMatrix<f64>>,
     /// Scratch: a 3 x w buffer and the stacked 6 x w factors of `M` and `N` per body.
     scratch: Vec<DMatrix<f64>>,
-    stack_a: Vec<DMatrix<f64>>,
-    stack_b: Vec<DMatrix<f64>>,
+    stack_a: Vec<Vec<Vector6<f64>>>,
+    stack_b: Vec<Vec<Vector6<f64>>>,
     kkt: DMatrix<f64>,
     kkt_rhs: DVector<f64>,
 }
@@ -185,8 +185,8 @@ impl GaussModel {
             jt_dot: per_body(|_| 3),
             jr_dot: per_body(|_| 3),
             scratch: per_body(|_| 3),
-            stack_a: per_body(|_| 6),
-            stack_b: per_body(|_| 6),
+            stack_a: (0..nb).map(|k| vec![Vector6::zeros(); width(k)]).collect(),
+            stack_b: (0..nb).map(|k| vec![Vector6::zeros(); width(k)]).collect(),
             kkt: DMatrix::zeros(nx + c, nx + c),
             kkt_rhs: DVector::zeros(nx + c),
         }
@@ -427,42 +427,41 @@ impl GaussModel {
             }
             let iwx = crate::spatial::skew(&(i_com * omega));
             // A = [J_t; J_r]. M += A^T [m J_t; I_c J_r] (eq. (25)) and
-            // N += A^T [m Jdot_t; I_c Jdot_r - [(I_c w) x] J_r] (eq. (26)): one product each.
-            for c in 0..cols.len() {
+            // N += A^T [m Jdot_t; I_c Jdot_r - [(I_c w) x] J_r] (eq. (26)), column by column.
+            let w = cols.len();
+            for c in 0..w {
+                let t = Vector3::new(jt[(0, c)], jt[(1, c)], jt[(2, c)]);
                 let r = Vector3::new(jr[(0, c)], jr[(1, c)], jr[(2, c)]);
                 let ir = i_com * r;
-                for i in 0..3 {
-                    a6[(i, c)] = jt[(i, c)];
-                    a6[(3 + i, c)] = r[i];
-                    b6[(i, c)] = m * jt[(i, c)];
-                    b6[(3 + i, c)] = ir[i];
-                }
+                a6[c] = Vector6::new(t.x, t.y, t.z, r.x, r.y, r.z);
+                b6[c] = Vector6::new(m * t.x, m * t.y, m * t.z, ir.x, ir.y, ir.z);
             }
-            // M is symmetric: accumulate the upper triangle of A^T B and mirror it.
-            let w = cols.len();
-            for j in 0..w {
-                let bj = b6.column(j);
-                for i in 0..=j {
-                    let v = a6.column(i).dot(&bj);
-                    data.mass_matrix[(cols[i], cols[j])] += v;
-                    if i != j {
-                        data.mass_matrix[(cols[j], cols[i])] += v;
+            let nx = self.nx;
+            {
+                // M is symmetric: the upper triangle of A^T B, mirrored.
+                let mm = data.mass_matrix.as_mut_slice();
+                for j in 0..w {
+                    for i in 0..=j {
+                        let v = a6[i].dot(&b6[j]);
+                        mm[cols[i] + cols[j] * nx] += v;
+                        if i != j {
+                            mm[cols[j] + cols[i] * nx] += v;
+                        }
                     }
                 }
             }
-            for c in 0..cols.len() {
+            for c in 0..w {
+                let td = Vector3::new(jtd[(0, c)], jtd[(1, c)], jtd[(2, c)]);
                 let r = Vector3::new(jr[(0, c)], jr[(1, c)], jr[(2, c)]);
                 let rd = Vector3::new(jrd[(0, c)], jrd[(1, c)], jrd[(2, c)]);
                 let n_ang = i_com * rd - iwx * r;
-                for i in 0..3 {
-                    b6[(i, c)] = m * jtd[(i, c)];
-                    b6[(3 + i, c)] = n_ang[i];
-                }
+                b6[c] = Vector6::new(m * td.x, m * td.y, m * td.z, n_ang.x, n_ang.y, n_ang.z);
             }
-            for j in 0..w {
-                let bj = b6.column(j);
+            let nm = data.n_matrix.as_mut_slice();
+            // The x0 columns of Jdot_t and J_r are zero, so B's first 3 columns are: skip them.
+            for j in 3..w {
                 for i in 0..w {
-                    data.n_matrix[(cols[i], cols[j])] += a6.column(i).dot(&bj);
+                    nm[cols[i] + cols[j] * nx] += a6[i].dot(&b6[j]);
                 }
             }
             data.jt[k] = jt;
