@@ -50,18 +50,20 @@ pub fn humanoid_standing(model: &Model) -> crate::Result<DVector<f64>> {
     Ok(q)
 }
 
-/// Stack (a) on the humanoid at `q`.
-pub fn stack_a(model: &Arc<Model>, q: &DVector<f64>) -> crate::Result<Controller> {
-    let mut ctrl = Controller::new(model.clone(), ControllerParams::default())?;
+/// The standing stack on the humanoid at `q`: both soles in contact (the sole
+/// box 0.22 x 0.13 m, 1.5 cm ahead of the sole frame, friction `mu`), the CoM
+/// held at its value at `q` (kp 100, priority 10), the chest upright (kp 50,
+/// priority 15), and a posture task towards `q` (kp 25, priority 30).
+pub fn standing(model: &Arc<Model>, q: &DVector<f64>, params: ControllerParams, mu: f64) -> crate::Result<Controller> {
+    let mut ctrl = Controller::new(model.clone(), params)?;
     for side in ["l", "r"] {
         let frame = model.frame_id(&format!("{side}_sole"))?;
         let offset = Se3::new(Matrix3::identity(), Vector3::new(0.015, 0.0, 0.0));
-        ctrl.add_established_contact(ContactSpec::rectangle(&format!("{side}_foot"), frame, offset, 0.22, 0.13, 0.8))?;
+        ctrl.add_established_contact(ContactSpec::rectangle(&format!("{side}_foot"), frame, offset, 0.22, 0.13, mu))?;
     }
     let mut data = Data::new(model);
     let c = com::com(model, &mut data, q.as_slice())?;
     forward_kinematics(model, &mut data, q.as_slice())?;
-    let place = |n: &str| -> crate::Result<Se3> { Ok(frame_placement(model, &data, model.frame_id(n)?)) };
     ctrl.add_task(Task {
         name: "com".into(),
         priority: 10,
@@ -69,7 +71,26 @@ pub fn stack_a(model: &Arc<Model>, q: &DVector<f64>) -> crate::Result<Controller
         gain: Gain::Constant { kp: 100.0, kd: None },
         kind: TaskKind::Com { mask: [true; 3], target: c, velocity: Vector3::zeros(), acceleration: Vector3::zeros() },
     })?;
-    ctrl.add_task(pose(model, "chest", "chest", 15, place("chest")?, [false, false, false, true, true, true], 50.0)?)?;
+    let chest = frame_placement(model, &data, model.frame_id("chest")?);
+    ctrl.add_task(pose(model, "chest", "chest", 15, chest, [false, false, false, true, true, true], 50.0)?)?;
+    let nj = model.njoints();
+    ctrl.add_task(Task {
+        name: "posture".into(),
+        priority: 30,
+        weight: 1.0,
+        gain: Gain::Constant { kp: 25.0, kd: None },
+        kind: TaskKind::Posture { target: q.rows(7, nj).into_owned(), mask: vec![true; nj] },
+    })?;
+    Ok(ctrl)
+}
+
+/// Stack (a) on the humanoid at `q`: the standing stack (mu 0.8) plus both
+/// hands (priorities 20, 21) and the gaze (25).
+pub fn stack_a(model: &Arc<Model>, q: &DVector<f64>) -> crate::Result<Controller> {
+    let mut ctrl = standing(model, q, ControllerParams::default(), 0.8)?;
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q.as_slice())?;
+    let place = |n: &str| -> crate::Result<Se3> { Ok(frame_placement(model, &data, model.frame_id(n)?)) };
     for (i, side) in ["l", "r"].iter().enumerate() {
         let mut t = place(&format!("{side}_gripper_pad"))?;
         t.trans += Vector3::new(0.2, 0.0, 0.15);
@@ -81,14 +102,6 @@ pub fn stack_a(model: &Arc<Model>, q: &DVector<f64>) -> crate::Result<Controller
         weight: 1.0,
         gain: Gain::Constant { kp: 30.0, kd: None },
         kind: TaskKind::Gaze { frame: model.frame_id("head_camera")?, point: Vector3::new(1.5, 0.2, 1.0), image_target: Vector2::zeros() },
-    })?;
-    let nj = model.njoints();
-    ctrl.add_task(Task {
-        name: "posture".into(),
-        priority: 30,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 25.0, kd: None },
-        kind: TaskKind::Posture { target: q.rows(7, nj).into_owned(), mask: vec![true; nj] },
     })?;
     Ok(ctrl)
 }

@@ -68,10 +68,9 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use contactgym_control::{ContactSpec, ControlStatus, Controller, ControllerParams, Gain, Task, TaskKind};
-use contactgym_dynamics::spatial::Se3;
+use contactgym_control::{ControlStatus, Controller, ControllerParams};
 use contactgym_dynamics::{com, Data, Model};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DVector, Vector3};
 
 use crate::contact::{Contactee, TouchKind};
 use crate::error::{Result, SimError};
@@ -329,52 +328,10 @@ pub struct Consistency {
     pub zmp_ticks: usize,
 }
 
-/// The standing stack used by default: both soles in contact (the sole box
-/// 0.22 x 0.13 m, 1.5 cm ahead of the sole frame, mu 0.7), the CoM held at its
-/// value at `q` (kp 100, priority 10), the chest upright (kp 50, priority 15), and a
-/// posture task towards `q` (kp 25, priority 30).
+/// The standing stack used by default: [`contactgym_control::stacks::standing`]
+/// with mu 0.7 (both soles, CoM kp 100 @10, chest upright kp 50 @15, posture kp 25 @30).
 pub fn standing_stack(model: &Arc<Model>, q: &DVector<f64>, params: &ControllerParams) -> contactgym_control::Result<Controller> {
-    let mut ctrl = Controller::new(model.clone(), params.clone())?;
-    for side in ["l", "r"] {
-        let frame = model.frame_id(&format!("{side}_sole"))?;
-        let offset = Se3::new(Matrix3::identity(), Vector3::new(0.015, 0.0, 0.0));
-        ctrl.add_established_contact(ContactSpec::rectangle(&format!("{side}_foot"), frame, offset, 0.22, 0.13, 0.7))?;
-    }
-    let mut data = Data::new(model);
-    let c = com::com(model, &mut data, q.as_slice())?;
-    ctrl.add_task(Task {
-        name: "com".into(),
-        priority: 10,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 100.0, kd: None },
-        kind: TaskKind::Com { mask: [true; 3], target: c, velocity: Vector3::zeros(), acceleration: Vector3::zeros() },
-    })?;
-    if let Ok(chest) = model.frame_id("chest") {
-        contactgym_dynamics::kinematics::forward_kinematics(model, &mut data, q.as_slice())?;
-        let target = contactgym_dynamics::kinematics::frame_placement(model, &data, chest);
-        ctrl.add_task(Task {
-            name: "chest".into(),
-            priority: 15,
-            weight: 1.0,
-            gain: Gain::Constant { kp: 50.0, kd: None },
-            kind: TaskKind::Pose {
-                frame: chest,
-                mask: [false, false, false, true, true, true],
-                target,
-                velocity: nalgebra::Vector6::zeros(),
-                acceleration: nalgebra::Vector6::zeros(),
-            },
-        })?;
-    }
-    let nj = model.njoints();
-    ctrl.add_task(Task {
-        name: "posture".into(),
-        priority: 30,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 25.0, kd: None },
-        kind: TaskKind::Posture { target: q.rows(7, nj).into_owned(), mask: vec![true; nj] },
-    })?;
-    Ok(ctrl)
+    contactgym_control::stacks::standing(model, q, params.clone(), 0.7)
 }
 
 /// The controller's ZMP when it reported none because its coplanarity test (0.1 mm)
