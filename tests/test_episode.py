@@ -88,3 +88,23 @@ def test_option_api_is_the_controllers(model):
     out = ep.step(150)
     assert (oid, "timed_out") in out["events"] or (oid, "converged") in out["events"]
     assert "posture" in ep.task_names
+
+
+def test_reset_with_a_scene_text_and_its_surfaces(model):
+    ep = contactgym.Episode(model, self_collisions=False, forces_first=True, control_dt=0.01, physics_dt=0.005)
+    wall = 'name = "w"\n[floor]\nfriction = 0.8\n[[wall]]\ndistance = 0.9\nheight = 2.0\nyaw = 0.0\nwidth = 2.0\nthickness = 0.1\nfriction = 0.7\n'
+    ep.reset(scene=wall)
+    surfaces = {s["name"]: s for s in ep.surfaces()}
+    assert sorted(surfaces) == ["floor", "wall[0]"]
+    w = surfaces["wall[0]"]
+    assert w["shape"] == "box" and w["friction"] == pytest.approx(0.7)
+    # The near face of the wall is at x = 0.9: centre at 0.9 + thickness / 2.
+    assert w["position"] == pytest.approx([0.95, 0.0, 1.0])
+    assert w["half_extents"] == pytest.approx([0.05, 1.0, 1.0])
+    assert ep.step(50)["status"] == "running"
+    with pytest.raises(ValueError, match="distance"):
+        ep.reset(scene=wall.replace("distance = 0.9", "distance = -1.0"))
+    # The failed reset left the episode usable, on its previous scene.
+    assert [s["name"] for s in ep.surfaces()] == ["floor", "wall[0]"]
+    ep.reset()
+    assert ep.step(20)["status"] == "running"

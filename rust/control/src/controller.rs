@@ -62,6 +62,14 @@ pub struct ControllerParams {
     /// A constraint level whose slack norm exceeds `slack_tolerance (1 + |rhs|)`
     /// makes the tick infeasible.
     pub slack_tolerance: f64,
+    /// Puts the contact-force level (38: unilateral normal forces, friction cones,
+    /// ramps) strictly above the non-motion level (22). The paper's order (`false`,
+    /// the default) assumes the contact set is feasible; when it is not (a push
+    /// that tips the robot over its toes), (22) would win and the torques would
+    /// rely on pulling forces the ground cannot give. With `true` the forces stay
+    /// physical and it is the non-motion that yields, so the predicted motion is
+    /// a fall the simulator can reproduce. The environments use `true`.
+    pub forces_first: bool,
     pub hqp: Options,
 }
 
@@ -77,6 +85,7 @@ impl Default for ControllerParams {
             joint_limits: true,
             characteristic_length: 1.0,
             slack_tolerance: 1e-6,
+            forces_first: false,
             hqp: Options::default(),
         }
     }
@@ -411,9 +420,14 @@ impl Controller {
         out.clear();
         out.push((LevelKind::Dynamics, 6));
         if !self.contacts.is_empty() {
-            out.push((LevelKind::ContactMotion, self.contacts.iter().map(|c| c.spec.motion_rows()).sum()));
+            let motion = (LevelKind::ContactMotion, self.contacts.iter().map(|c| c.spec.motion_rows()).sum());
             let ramps = self.contacts.iter().filter(|c| c.ramping()).count();
-            out.push((LevelKind::ContactForces, self.contacts.iter().map(|c| c.spec.n_lambda()).sum::<usize>() + ramps));
+            let forces = (LevelKind::ContactForces, self.contacts.iter().map(|c| c.spec.n_lambda()).sum::<usize>() + ramps);
+            if self.params.forces_first {
+                out.extend([forces, motion]);
+            } else {
+                out.extend([motion, forces]);
+            }
         }
         if self.params.torque_limits {
             out.push((LevelKind::TorqueLimits, nj));

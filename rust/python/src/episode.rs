@@ -6,7 +6,7 @@
 use contactgym_control::stacks::humanoid_standing;
 use contactgym_control::ControllerParams;
 use contactgym_sim::episode::EpisodeRecords;
-use contactgym_sim::{Consistency, Episode, EpisodeParams, Scene, SimError, SimParams};
+use contactgym_sim::{Consistency, Episode, EpisodeParams, Scene, SimError, SimParams, SurfaceShape};
 use nalgebra::{DVector, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -96,7 +96,7 @@ pub struct PyEpisode {
 impl PyEpisode {
     #[new]
     #[pyo3(signature = (model, scene_path = None, control_dt = 2e-3, physics_dt = 1e-3, seed = None, substeps = 1,
-        failed_ticks = 10, record = true, record_vectors = false))]
+        failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &PyModel,
@@ -108,6 +108,8 @@ impl PyEpisode {
         failed_ticks: usize,
         record: bool,
         record_vectors: bool,
+        self_collisions: bool,
+        forces_first: bool,
     ) -> PyResult<Self> {
         let scene = match &scene_path {
             Some(p) => Scene::from_file(p).map_err(sim_err)?,
@@ -116,8 +118,8 @@ impl PyEpisode {
         let params = EpisodeParams {
             control_dt,
             physics_dt,
-            sim: SimParams { substeps, ..SimParams::default() },
-            controller: ControllerParams::default(),
+            sim: SimParams { substeps, self_collisions, ..SimParams::default() },
+            controller: ControllerParams { forces_first, ..ControllerParams::default() },
             failed_ticks,
             record,
             record_vectors,
@@ -134,8 +136,11 @@ impl PyEpisode {
     /// Resets world and controller (time 0, standing stack rebuilt at ``q``, records
     /// cleared). ``seed`` draws a new sample of the scene's ranges; ``q`` defaults to
     /// the standing configuration, ``v`` to zero.
-    #[pyo3(signature = (seed = None, q = None, v = None))]
-    fn reset(&mut self, seed: Option<u64>, q: Option<&Bound<'_, PyAny>>, v: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    ///
+    /// ``scene`` (TOML text, validated: a bad field raises ``ValueError`` naming it)
+    /// replaces the episode's scene first; ``seed`` then samples the new scene.
+    #[pyo3(signature = (seed = None, q = None, v = None, scene = None))]
+    fn reset(&mut self, seed: Option<u64>, q: Option<&Bound<'_, PyAny>>, v: Option<&Bound<'_, PyAny>>, scene: Option<&str>) -> PyResult<()> {
         let model = self.ep.model().clone();
         let q = match q {
             Some(q) => vector(q, "q")?,
@@ -145,11 +150,47 @@ impl PyEpisode {
             Some(v) => vector(v, "v")?,
             None => vec![0.0; model.nv],
         };
+        if let Some(text) = scene {
+            let scene = Scene::from_toml_str(text).map_err(sim_err)?;
+            self.ep.reset_scene(&scene, &q, &v).map_err(sim_err)?;
+        }
         match seed {
             Some(s) => self.ep.reset_seed(s, &q, &v),
-            None => self.ep.reset(&q, &v),
+            None if scene.is_none() => self.ep.reset(&q, &v),
+            None => Ok(()),
         }
         .map_err(sim_err)
+    }
+
+    /// The static surfaces of the current scene instance: a list of dicts ``{"name",
+    /// "shape" ("box" | "cylinder"), "half_extents" (box) or "radius", "half_length"
+    /// (cylinder, along local y), "rotation" (3x3), "position", "friction"}``.
+    fn surfaces<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.ep
+            .world()
+            .surfaces()
+            .iter()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("name", &s.name)?;
+                match s.shape {
+                    SurfaceShape::Box { half_extents: h } => {
+                        d.set_item("shape", "box")?;
+                        d.set_item("half_extents", PyArray1::from_slice(py, h.as_slice()))?;
+                    }
+                    SurfaceShape::Cylinder { radius, half_length } => {
+                        d.set_item("shape", "cylinder")?;
+                        d.set_item("radius", radius)?;
+                        d.set_item("half_length", half_length)?;
+                    }
+                }
+                let r = &s.pose.rot;
+                d.set_item("rotation", Array2::from_shape_fn((3, 3), |(i, j)| r[(i, j)]).into_pyarray(py))?;
+                d.set_item("position", PyArray1::from_slice(py, s.pose.trans.as_slice()))?;
+                d.set_item("friction", s.friction)?;
+                Ok(d)
+            })
+            .collect()
     }
 
     /// Runs ``n_ticks`` control ticks (fewer if the episode ends), GIL released.

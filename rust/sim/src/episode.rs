@@ -535,6 +535,15 @@ impl Episode {
         self.restart()
     }
 
+    /// Replaces the episode's scene by `scene` (taken as given; its ranges at their
+    /// mid-points unless sampled first) and resets at `(q, v)`. Later
+    /// [`Episode::reset_seed`] calls sample this scene.
+    pub fn reset_scene(&mut self, scene: &Scene, q: &[f64], v: &[f64]) -> Result<()> {
+        self.world.reset_with_scene(scene, q, v)?;
+        self.scene = scene.clone();
+        self.restart()
+    }
+
     fn restart(&mut self) -> Result<()> {
         self.q.copy_from(self.world.q());
         self.ctrl = (self.builder)(&self.model, &self.q, &self.params.controller).map_err(controller_error)?;
