@@ -1,7 +1,8 @@
 # contactgym: the two commands are `make run` and `make test`.
 #
 #   make run    set up .venv (runtime dependencies), build the Rust extension in
-#               release mode into it, then run the demo
+#               release mode into it, then train PPO on WallReach-v0 and evaluate
+#               it against the baselines (runs/latest/eval.json)
 #   make test   the same with the test dependencies, then `cargo test --workspace`
 #               and pytest
 #
@@ -20,7 +21,9 @@ PY      := $(VENV)/bin/python
 STAMPS  := $(VENV)/.stamps
 
 # Keep in step with pyproject.toml ([build-system], dependencies, the `test` extra).
-RUN_DEPS  := "maturin>=1.5,<2" "numpy>=1.24"
+RUN_DEPS  := "maturin>=1.5,<2" "numpy>=1.24" "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" \
+             "torch>=2.2" "tensorboard>=2.14" "tqdm>=4.60" "rich>=13" "pyyaml>=6" "matplotlib>=3.7" \
+             "imageio>=2.31" "imageio-ffmpeg>=0.4.9"
 TEST_DEPS := "pytest>=7" "pin>=3" "example-robot-data>=4"
 
 # The extension is built against the venv's interpreter, by cargo and by maturin.
@@ -31,7 +34,7 @@ BENCH_SECONDS ?= 1.0
 .PHONY: help run test venv build bench clean
 
 help:
-	@echo "make run    set up .venv, build the extension (release), run the demo"
+	@echo "make run    set up .venv, build the extension (release), train + evaluate PPO on WallReach-v0"
 	@echo "make test   set up .venv with test deps, build, cargo test --workspace, pytest"
 	@echo "make venv | build | bench [BENCH_SECONDS=s] | clean"
 
@@ -59,12 +62,15 @@ build: $(STAMPS)/run-deps
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release
 
 # ---------------------------------------------------------------- run
-# Until the environments exist, the demo is the dynamics one: a summary of the
-# humanoid, then a few seconds of benchmarks of the algorithms.
+# The main job: train PPO on WallReach-v0 within its default budget
+# (agents/hyperparams/ppo.yml), then evaluate it and the three scripted
+# baselines on EPISODES held-out seeds; the table is printed and the report
+# written to runs/latest/eval.json.
+EPISODES ?= 100
 run: build
-	$(VENV)/bin/contactgym info humanoid
-	@echo
-	$(VENV)/bin/contactgym bench --seconds 0.2
+	$(PY) agents/train.py --algo ppo --env contactgym/WallReach-v0
+	$(PY) agents/evaluate.py --env contactgym/WallReach-v0 --model runs/latest/model.zip \
+	    --episodes $(EPISODES) --out runs/latest/eval.json
 
 bench: build
 	$(VENV)/bin/contactgym bench --seconds $(BENCH_SECONDS)

@@ -5,5 +5,6 @@ strict-priority whole-body controller; this package exposes it to Python.
 """
 
 from contactgym._core import ControlResult, Controller, Episode, GaussModel, Model, __version__
+from contactgym.envs import ArmchairEnv, SwingEnv, WallReachEnv  # registers the environment ids
 
-__all__ = ["ControlResult", "Controller", "Episode", "GaussModel", "Model", "__version__"]
+__all__ = ["ArmchairEnv", "ControlResult", "Controller", "Episode", "GaussModel", "Model", "SwingEnv", "WallReachEnv", "__version__"]

@@ -40,7 +40,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 import contactgym
-from contactgym import _core
+from contactgym import _core, paths
 
 #: Models known by name; anything else given as MODEL is read as a URDF path.
 KNOWN_MODELS = ("humanoid", "talos_reduced")
@@ -56,23 +56,11 @@ class CliError(Exception):
 
 # ------------------------------------------------------------------ models
 def humanoid_urdf() -> Path:
-    """Path of this project's humanoid URDF.
-
-    Looked up as ``$CONTACTGYM_MODELS/humanoid/humanoid.urdf`` when that variable
-    is set, else in the source tree next to the package (``models/`` at the repo
-    root), which is where an editable install (``make build``) finds it.
-    """
-    candidates = []
-    if os.environ.get("CONTACTGYM_MODELS"):
-        candidates.append(Path(os.environ["CONTACTGYM_MODELS"]) / "humanoid" / "humanoid.urdf")
-    candidates.append(Path(__file__).resolve().parents[2] / "models" / "humanoid" / "humanoid.urdf")
-    for p in candidates:
-        if p.is_file():
-            return p
-    raise CliError(
-        "humanoid.urdf not found (looked in: " + ", ".join(str(c) for c in candidates) + "); "
-        "run from a source checkout or set CONTACTGYM_MODELS to the repository's models/ directory"
-    )
+    """Path of this project's humanoid URDF (see :mod:`contactgym.paths`)."""
+    try:
+        return paths.humanoid_urdf()
+    except FileNotFoundError as e:
+        raise CliError(str(e)) from None
 
 
 def talos_urdf() -> Path | None:

@@ -1,0 +1,29 @@
+# MaskablePPO (sb3-contrib): PPO that samples only the actions of env.action_masks().
+contactgym/WallReach-v0:
+  n_envs: 2
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.01
+  policy_kwargs: {net_arch: [64, 64]}
+
+contactgym/Swing-v0:
+  n_envs: 2
+  n_timesteps: 20000
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 128
+  gamma: 0.98
+
+contactgym/Armchair-v0:
+  n_envs: 2
+  n_timesteps: 20000
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 128
+  gamma: 0.98

@@ -1,0 +1,33 @@
+# PPO (stable-baselines3), rl-baselines3-zoo layout: one entry per environment id.
+# n_timesteps is the default budget of `agents/train.py` (override with --timesteps).
+contactgym/WallReach-v0:
+  n_envs: 2
+  n_timesteps: 12000
+  policy: MlpPolicy
+  n_steps: 256           # per env: 512 transitions per update
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.01
+  clip_range: 0.2
+  policy_kwargs: {net_arch: [64, 64]}
+
+contactgym/Swing-v0:
+  n_envs: 2
+  n_timesteps: 20000
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 128
+  gamma: 0.98
+  ent_coef: 0.01
+
+contactgym/Armchair-v0:
+  n_envs: 2
+  n_timesteps: 20000
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 128
+  gamma: 0.98
+  ent_coef: 0.01

@@ -1,0 +1,153 @@
+"""Train an agent on a contactgym environment (rl-baselines3-zoo style).
+
+    python agents/train.py --algo ppo --env contactgym/WallReach-v0 [--timesteps N]
+        [--n-envs K] [--vec subproc|dummy] [--seed S] [--runs-dir runs] [--name NAME]
+
+Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (the entry of the
+environment id); ``--timesteps`` and ``--n-envs`` override theirs. A run writes,
+under ``<runs-dir>/<name>/``:
+
+* ``model.zip`` (the final model) and ``best/best_model.zip`` (best evaluation);
+* ``checkpoints/`` (every ``--checkpoint-freq`` steps);
+* ``tb/`` TensorBoard logs (``tensorboard --logdir runs``);
+* ``config.json``: algorithm, environment, hyperparameters, seed, wall time,
+  environment steps per second.
+
+``<runs-dir>/latest`` is pointed at the run. A progress bar shows the steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import ALGOS, EVAL_CALLBACK_SEED, algorithms, load_hyperparams  # noqa: E402
+
+
+def make_env_fn(env_id: str, env_kwargs: dict | None = None):
+    """A picklable factory of ``gymnasium.make(env_id)`` wrapped in SB3's Monitor."""
+
+    def make():
+        import gymnasium as gym
+        from stable_baselines3.common.monitor import Monitor
+
+        import contactgym  # noqa: F401  (registers the ids in subprocesses)
+
+        return Monitor(gym.make(env_id, **(env_kwargs or {})))
+
+    return make
+
+
+def make_vec(env_id: str, n_envs: int, seed: int, vec: str, env_kwargs: dict | None = None):
+    """``n_envs`` copies of the environment in a Dummy- or SubprocVecEnv, seeded ``seed + i``."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    fns = [make_env_fn(env_id, env_kwargs) for _ in range(n_envs)]
+    venv = SubprocVecEnv(fns, start_method="spawn") if vec == "subproc" else DummyVecEnv(fns)
+    venv.seed(seed)
+    return venv
+
+
+def train(
+    algo: str,
+    env_id: str,
+    timesteps: int | None = None,
+    n_envs: int | None = None,
+    vec: str = "subproc",
+    seed: int = 0,
+    runs_dir: Path = Path("runs"),
+    name: str | None = None,
+    eval_freq: int = 2000,
+    eval_episodes: int = 10,
+    checkpoint_freq: int = 5000,
+    progress: bool = True,
+    hyperparams_file: Path | None = None,
+    verbose: int = 0,
+) -> Path:
+    """Trains and saves; returns the run directory."""
+    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+
+    hp = load_hyperparams(algo, env_id, hyperparams_file)
+    n_envs = int(n_envs or hp.pop("n_envs", 1))
+    hp.pop("n_envs", None)
+    timesteps = int(timesteps or hp.pop("n_timesteps"))
+    hp.pop("n_timesteps", None)
+    policy = hp.pop("policy", "MlpPolicy")
+    name = name or f"{algo}_{env_id.split('/')[-1]}_{time.strftime('%Y%m%d-%H%M%S')}"
+    run = Path(runs_dir) / name
+    run.mkdir(parents=True, exist_ok=True)
+
+    venv = make_vec(env_id, n_envs, seed, vec)
+    eval_env = make_vec(env_id, 1, EVAL_CALLBACK_SEED + seed, vec)
+    cls = algorithms()[algo]
+    model = cls(policy, venv, seed=seed, verbose=verbose, tensorboard_log=str(run / "tb"), device="cpu", **hp)
+    if algo == "maskable_ppo":
+        from sb3_contrib.common.maskable.callbacks import MaskableEvalCallback as Eval
+    else:
+        Eval = EvalCallback
+    callbacks = [
+        CheckpointCallback(save_freq=max(1, checkpoint_freq // n_envs), save_path=str(run / "checkpoints"), name_prefix=algo),
+        Eval(
+            eval_env,
+            best_model_save_path=str(run / "best"),
+            log_path=str(run / "eval_log"),
+            eval_freq=max(1, eval_freq // n_envs),
+            n_eval_episodes=eval_episodes,
+            deterministic=True,
+        ),
+    ]
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=timesteps, callback=callbacks, progress_bar=progress, tb_log_name=algo)
+    wall = time.perf_counter() - t0
+    model.save(run / "model.zip")
+    venv.close()
+    eval_env.close()
+    config = dict(
+        algo=algo, env_id=env_id, timesteps=timesteps, n_envs=n_envs, vec=vec, seed=seed, policy=policy,
+        hyperparams=hp, wall_time_s=wall, steps_per_s=timesteps / wall,
+    )
+    (run / "config.json").write_text(json.dumps(config, indent=2))
+    latest = Path(runs_dir) / "latest"
+    if latest.is_symlink() or latest.exists():
+        latest.unlink()
+    os.symlink(name, latest)
+    print(f"trained {algo} on {env_id}: {timesteps} steps in {wall:.0f} s ({timesteps / wall:.0f} steps/s); saved to {run}")
+    return run
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--algo", choices=ALGOS, default="ppo")
+    p.add_argument("--env", default="contactgym/WallReach-v0")
+    p.add_argument("--timesteps", type=int, default=None, help="override the YAML budget")
+    p.add_argument("--n-envs", type=int, default=None)
+    p.add_argument("--vec", choices=("subproc", "dummy"), default="subproc")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--runs-dir", type=Path, default=Path("runs"))
+    p.add_argument("--name", default=None)
+    p.add_argument("--eval-freq", type=int, default=2000)
+    p.add_argument("--eval-episodes", type=int, default=10)
+    p.add_argument("--checkpoint-freq", type=int, default=5000)
+    p.add_argument("--hyperparams", type=Path, default=None, help="a YAML file instead of hyperparams/<algo>.yml")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("-v", "--verbose", type=int, default=0)
+    a = p.parse_args(argv)
+    try:
+        train(
+            a.algo, a.env, a.timesteps, a.n_envs, a.vec, a.seed, a.runs_dir, a.name, a.eval_freq, a.eval_episodes,
+            a.checkpoint_freq, not a.no_progress, a.hyperparams, a.verbose,
+        )
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

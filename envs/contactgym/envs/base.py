@@ -1,0 +1,387 @@
+"""The common part of the contactgym environments: one agent step is one
+decision; between decisions the closed loop (rapier world + whole-body
+controller, :class:`contactgym.Episode`) runs many control ticks in Rust with
+the GIL released. Subclasses choose the scene, the disturbance, the actions and
+the reward; this class assembles the observation, the ``info`` diagnostics, the
+termination tests and the bookkeeping of the hands' options.
+
+Rates: the decision rate is ``decision_hz`` (10 Hz by default). The closed loop
+runs at ``control_dt`` = 10 ms with ``physics_dt`` = 5 ms (two rapier steps per
+tick, torques held): about 10x faster than the simulator's validated 2 ms / 1 ms
+default, at the price of a coarser controller/simulator agreement (reported in
+``info["consistency"]``). Self-collisions are off (the controller does not avoid
+them) and the contact-force level comes before the non-motion level
+(``forces_first``) so that a robot that tips over is driven with physical
+contact forces.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from contactgym import _core, paths
+from contactgym.envs.geometry import GRAVITY, capture_point, convex_hull, signed_distance
+
+HANDS = ("left", "right")
+HAND_FRAMES = {"left": "l_gripper_pad", "right": "r_gripper_pad"}
+HAND_CONTACTS = {"left": "l_hand", "right": "r_hand"}
+HAND_LINKS = {
+    "left": ("l_wrist_yaw_link", "l_wrist_pitch_link", "l_gripper_link"),
+    "right": ("r_wrist_yaw_link", "r_wrist_pitch_link", "r_gripper_link"),
+}
+FOOT_LINKS = ("l_ankle_roll_link", "r_ankle_roll_link")
+FOOT_CONTACTS = ("l_foot", "r_foot")
+#: Contact slots of the observation; a contact belongs to the first slot its name starts with.
+SLOTS = FOOT_CONTACTS + (HAND_CONTACTS["left"], HAND_CONTACTS["right"])
+
+
+def contact_slot(name: str) -> int | None:
+    """Index of the observation slot of the contact ``name`` (``l_foot...`` 0,
+    ``r_foot...`` 1, ``l_hand...`` 2, ``r_hand...`` 3), or ``None``."""
+    for k, prefix in enumerate(SLOTS):
+        if name.startswith(prefix):
+            return k
+    return None
+
+
+#: Option phase codes in the observation (divided by 3).
+PHASES = {"idle": 0.0, "approach": 1.0, "normal": 2.0, "contact": 3.0}
+#: Bound of every observation entry (values are clipped to it).
+OBS_BOUND = 10.0
+
+_MODEL: _core.Model | None = None
+
+
+def humanoid_model() -> _core.Model:
+    """The humanoid, parsed once per process."""
+    global _MODEL
+    if _MODEL is None:
+        _MODEL = _core.Model.from_urdf(str(paths.humanoid_urdf()))
+    return _MODEL
+
+
+class ContactEnv(gym.Env):
+    """Base class; see the module docstring.
+
+    ``info`` holds deterministic diagnostics only (the same seed and actions give
+    the same ``info``, which the environment checkers require); with
+    ``timing=True`` it also holds ``tick_time_us``, the controller's mean wall
+    time per tick over the step (a measurement, so not reproducible).
+
+    Observation layout (all ``float32``,
+    clipped to +-10, distances in m, velocities in m/s, forces divided by m g):
+
+    ==========  ====  ==========================================================
+    index       size  content
+    ==========  ====  ==========================================================
+    0-2         3     CoM minus the support polygon's centroid (x, y), CoM height
+    3-5         3     CoM velocity (world)
+    6           1     signed distance of the CoM's projection to the support
+                      polygon's edge (positive inside)
+    7-8         2     capture point minus the support centroid (x, y)
+    9           1     signed distance of the capture point to the polygon's edge
+    10-11       2     controller ZMP minus the support centroid (x, y), 0 if none
+    12-15       4     base orientation quaternion (x, y, z, w), w >= 0
+    16-18       3     base angular velocity (base axes)
+    19-22       4     contact flags: left foot, right foot, left hand, right hand
+    23-26       4     the same contacts' normal forces (controller), / m g
+    27          1     robustness criterion (VI-C), / m g, clipped
+    28-29       2     left / right hand to its target, m (0 without a target)
+    30-31       2     left / right hand option phase: idle 0, approach 1/3,
+                      normal 2/3, in contact 1
+    32          1     episode time / time limit
+    ==========  ====  ==========================================================
+    """
+
+    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 10}
+    OBS_SIZE = 33
+
+    #: Links allowed to touch the scene (others touching with more than
+    #: ``forbidden_force`` N end the episode as a fall).
+    allowed_links: tuple[str, ...] = FOOT_LINKS + HAND_LINKS["left"] + HAND_LINKS["right"]
+
+    def __init__(
+        self,
+        decision_hz: float = 10.0,
+        control_dt: float = 0.01,
+        physics_dt: float = 0.005,
+        time_limit: float = 4.0,
+        timing: bool = False,
+        render_mode: str | None = None,
+    ):
+        super().__init__()
+        if not (math.isfinite(decision_hz) and decision_hz > 0):
+            raise ValueError(f"decision_hz must be > 0 (got {decision_hz})")
+        ticks = (1.0 / decision_hz) / control_dt
+        if abs(ticks - round(ticks)) > 1e-6 or round(ticks) < 1:
+            raise ValueError(f"1 / decision_hz = {1.0 / decision_hz} s must be a multiple of control_dt = {control_dt} s")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
+        self._init_kwargs = dict(
+            decision_hz=decision_hz, control_dt=control_dt, physics_dt=physics_dt, time_limit=time_limit, timing=timing,
+            render_mode=render_mode,
+        )
+        self.timing = bool(timing)
+        self.render_mode = render_mode
+        self.decision_hz = float(decision_hz)
+        self.ticks_per_decision = int(round(ticks))
+        self.time_limit = float(time_limit)
+        self.model = humanoid_model()
+        self.weight = GRAVITY * self.model.mass
+        self._episode = _core.Episode(
+            self.model,
+            control_dt=control_dt,
+            physics_dt=physics_dt,
+            failed_ticks=max(1, int(round(0.5 / control_dt))),
+            record=True,
+            self_collisions=False,
+            forces_first=True,
+        )
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(self.OBS_SIZE,), dtype=np.float32)
+        self.action_space = spaces.Discrete(len(self.ACTIONS))
+        self.params: dict[str, float] = {}
+        self._needs_reset = True
+        self._closed = False
+        self._t0 = 0.0
+        self._hands: dict[str, dict] = {}
+        self._last: dict = {}
+
+    # ------------------------------------------------------------ pickling
+    def __getstate__(self):
+        return {"kwargs": self._init_kwargs}
+
+    def __setstate__(self, state):
+        self.__init__(**state["kwargs"])
+
+    # ------------------------------------------------------------ helpers for subclasses
+    @property
+    def episode(self) -> _core.Episode:
+        """The closed loop (world + controller) of the running episode."""
+        return self._episode
+
+    @property
+    def time(self) -> float:
+        """Time since the episode started (after the settling), s."""
+        return self._episode.time - self._t0
+
+    #: Names of the discrete actions (subclasses).
+    ACTIONS: tuple[str, ...] = ()
+    #: Episode parameters and their sampling ranges (subclasses), drawn at reset.
+    RANGES: dict[str, tuple[float, float]] = {}
+
+    def _draw_params(self, options: dict | None) -> dict[str, float]:
+        """The episode's parameters: those fixed by ``options`` (validated), the
+        others drawn uniformly in ``RANGES`` from ``self.np_random``."""
+        fixed = self._check_options(options, dict(self.RANGES))
+        return {k: fixed.get(k, float(self.np_random.uniform(*rng))) for k, rng in self.RANGES.items()}
+
+    def _check_options(self, options: dict | None, allowed: dict[str, tuple[float, float] | None]) -> dict:
+        """Validates ``reset(options=...)``: known keys only, finite numbers (in range
+        where ``allowed`` gives one). Raises ``ValueError`` naming the key."""
+        options = dict(options or {})
+        for k, v in options.items():
+            if k not in allowed:
+                raise ValueError(f"unknown reset option {k!r}; expected one of {sorted(allowed)}")
+            try:
+                x = float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"reset option {k!r} must be a number (got {v!r})") from None
+            if not math.isfinite(x):
+                raise ValueError(f"reset option {k!r} must be finite (got {v!r})")
+            rng = allowed[k]
+            if rng is not None and not (rng[0] <= x <= rng[1]):
+                raise ValueError(f"reset option {k!r} = {x} is outside [{rng[0]}, {rng[1]}]")
+            options[k] = x
+        return options
+
+    def _start(self, scene_toml: str, settle: float) -> None:
+        """Resets the closed loop on ``scene_toml`` and lets it settle ``settle`` s."""
+        ep = self._episode
+        ep.reset(scene=scene_toml)
+        if settle > 0:
+            out = ep.step(int(round(settle / ep.control_dt)))
+            if out["status"] != "running":
+                raise RuntimeError(f"the robot did not settle: {out['status']} ({out['status_detail']})")
+        ep.clear_records()
+        self._t0 = ep.time
+        self._hands = {h: {"option": None, "target": None, "contact": False, "touches": 0} for h in HANDS}
+        self._needs_reset = False
+        self._last = {}
+
+    def _reach(self, hand: str, target, rotation, approach: float = 0.1, timeout: float = 3.0, priority: int = 20) -> None:
+        """Starts a ``reach`` option of ``hand`` to ``target`` (pad pose)."""
+        h = self._hands[hand]
+        h["option"] = self._episode.start_option(
+            "reach", frame=HAND_FRAMES[hand], target=np.asarray(target, float), rotation=np.asarray(rotation, float),
+            approach=approach, priority=priority, timeout=timeout, contact=HAND_CONTACTS[hand], size=(0.05, 0.05), mu=0.7,
+        )
+        h["target"] = np.asarray(target, float)
+
+    def _release(self, hand: str) -> None:
+        """Cancels ``hand``'s reach, or releases its contact."""
+        h = self._hands[hand]
+        if h["option"] is not None:
+            self._episode.cancel_option(h["option"])
+            h["option"] = None
+        if HAND_CONTACTS[hand] in self._episode.contact_names:
+            self._episode.start_option("release", contact=HAND_CONTACTS[hand], timeout=1.0)
+        h["target"] = None
+
+    def _hand_phase(self, hand: str) -> str:
+        if HAND_CONTACTS[hand] in self._episode.contact_names:
+            return "contact"
+        h = self._hands[hand]
+        if h["option"] is None:
+            return "idle"
+        s = self._episode.option_status(h["option"])
+        return s if s in ("approach", "normal") else "idle"
+
+    def _hand_busy(self, hand: str) -> bool:
+        return self._hand_phase(hand) != "idle"
+
+    # ------------------------------------------------------------ stepping
+    def _check_action(self, action) -> int:
+        if self._closed:
+            raise RuntimeError("step() on a closed environment")
+        if self._needs_reset:
+            raise RuntimeError("step() called before reset() or after the episode ended (terminated or truncated); call reset()")
+        try:
+            a = int(np.asarray(action).item())
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be an integer in [0, {self.action_space.n}) (got {action!r})") from None
+        if np.asarray(action).dtype.kind == "f" and float(np.asarray(action).item()) != a:
+            raise ValueError(f"action must be an integer in [0, {self.action_space.n}) (got {action!r})")
+        if not self.action_space.contains(a):
+            raise ValueError(f"action {a} is out of range [0, {self.action_space.n})")
+        return a
+
+    def _run(self, n_ticks: int, chunk: int | None = None, before_chunk=None) -> dict:
+        """Runs ``n_ticks`` ticks (in chunks, calling ``before_chunk(t)`` before each),
+        gathers the step's touches and diagnostics into ``self._last``."""
+        ep = self._episode
+        chunk = chunk or n_ticks
+        events: list = []
+        done = 0
+        out: dict = {}
+        while done < n_ticks:
+            k = min(chunk, n_ticks - done)
+            if before_chunk is not None:
+                before_chunk(self.time)
+            out = ep.step(k)
+            events += out["events"]
+            done += k
+            if out["status"] != "running":
+                break
+        for h in HANDS:
+            oid = self._hands[h]["option"]
+            if oid is not None and any(e == (oid, "touch") for e in events):
+                self._hands[h]["touches"] += 1
+        out["events"] = events
+        self._last = out
+        return out
+
+    # ------------------------------------------------------------ observation
+    def _features(self) -> dict:
+        """Balance features shared by the observation, ``info`` and the baselines."""
+        ep, m = self._episode, self.model
+        q, v = ep.q, ep.v
+        com = m.com(q)
+        com_v = m.com_jacobian(q) @ v
+        ctrl = ep.last_control()
+        names = list(ctrl.contact_names)
+        verts = ctrl.vertex_positions
+        forces = ctrl.normal_forces
+        touching = {l for l, f in ep.link_forces() if f > 1.0}
+        foot_pts = [
+            verts[i][:, :2] for i, n in enumerate(names) if contact_slot(n) in (0, 1) and FOOT_LINKS[contact_slot(n)] in touching
+        ]
+        hull = convex_hull(np.vstack(foot_pts)) if foot_pts else np.zeros((0, 2))
+        centre = hull.mean(axis=0) if len(hull) else com[:2].copy()
+        cp = capture_point(com, com_v)
+        zmp = ctrl.zmp
+        contact_force = {n: float(np.sum(forces[i])) for i, n in enumerate(names)}
+        return dict(
+            q=q, v=v, com=com, com_v=com_v, hull=hull, centre=centre, cp=cp, zmp=zmp, ctrl=ctrl,
+            com_margin=signed_distance(com, hull), cp_margin=signed_distance(cp, hull), contact_force=contact_force,
+            touching=touching,
+        )
+
+    def _observe(self, f: dict) -> np.ndarray:
+        o = np.zeros(self.OBS_SIZE)
+        o[0:2] = f["com"][:2] - f["centre"]
+        o[2] = f["com"][2]
+        o[3:6] = f["com_v"]
+        o[6] = f["com_margin"]
+        o[7:9] = f["cp"] - f["centre"]
+        o[9] = f["cp_margin"]
+        if f["zmp"] is not None:
+            o[10:12] = np.asarray(f["zmp"])[:2] - f["centre"]
+        quat = np.array(f["q"][3:7])
+        o[12:16] = quat if quat[3] >= 0 else -quat
+        o[16:19] = f["v"][3:6]
+        for name, force in f["contact_force"].items():
+            k = contact_slot(name)
+            if k is not None:
+                o[19 + k] = 1.0
+                o[23 + k] += force / self.weight
+        o[27] = f["ctrl"].robustness / self.weight
+        for k, h in enumerate(HANDS):
+            t = self._hands[h]["target"]
+            if t is not None:
+                _, p = self.model.frame_placement(f["q"], HAND_FRAMES[h])
+                o[28 + k] = np.linalg.norm(p - t)
+            o[30 + k] = PHASES[self._hand_phase(h)] / 3.0
+        o[32] = self.time / self.time_limit
+        o = np.nan_to_num(o, nan=0.0, posinf=OBS_BOUND, neginf=-OBS_BOUND)
+        return np.clip(o, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+
+    # ------------------------------------------------------------ termination
+    def _fall(self, f: dict) -> str | None:
+        """Why the robot has fallen (``None`` if it has not): the simulation ended,
+        the pelvis is too low, or a link that may not touch does."""
+        status = self._last.get("status", "running")
+        if status != "running":
+            return f"episode {status}: {self._last.get('status_detail')}"
+        if f["q"][2] < self.min_pelvis_height:
+            return f"pelvis at {f['q'][2]:.2f} m"
+        for link, force in self._episode.link_forces():
+            if force > self.forbidden_force and link not in self.allowed_links:
+                return f"{link} touches ({force:.0f} N)"
+        return None
+
+    min_pelvis_height = 0.55
+    forbidden_force = 5.0
+
+    # ------------------------------------------------------------ info
+    def _info(self, f: dict, **extra) -> dict:
+        last = self._last
+        cons = last.get("consistency", {})
+        if self.timing:
+            tick_us = self._episode.records()["tick_time_us"][-self.ticks_per_decision:]
+            extra["tick_time_us"] = float(np.mean(tick_us)) if len(tick_us) else 0.0
+        return dict(
+            time=self.time,
+            contacts=list(f["ctrl"].contact_names),
+            forces={k: float(v) for k, v in f["contact_force"].items()},
+            link_forces={k: float(v) for k, v in self._episode.link_forces()},
+            robustness=float(f["ctrl"].robustness),
+            controller_status=f["ctrl"].status,
+            episode_status=last.get("status", "running"),
+            options={h: self._hand_phase(h) for h in HANDS},
+            touches={h: self._hands[h]["touches"] for h in HANDS},
+            consistency={k: float(cons[k]) for k in ("qdd_rel", "normal_force_rel", "zmp_err_mean") if k in cons},
+            com_margin=float(f["com_margin"]),
+            capture_point_margin=float(f["cp_margin"]),
+            **extra,
+        )
+
+    # ------------------------------------------------------------ gym API
+    def close(self):
+        """Releases the closed loop; safe to call more than once."""
+        self._closed = True
+        self._needs_reset = True

@@ -1,0 +1,124 @@
+"""``contactgym/Swing-v0``: the head tracks a forward sinusoid on a small support
+(seed 002, experiment A); a table edge is within reach of the right gripper,
+and a hand contact on it widens the support when the ZMP saturates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from contactgym.envs.base import FOOT_CONTACTS, ContactEnv
+
+#: Pad orientation on a horizontal top (pad z down, into the table; pad x forward).
+_PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+class SwingEnv(ContactEnv):
+    """Head swing on a 4 cm support square under each ankle, with an optional hand contact.
+
+    The controller's feet are 4 x 4 cm squares under the ankles (the paper's
+    setting; the simulated soles are larger, so a saturated ZMP shows as the head
+    lagging its reference, not as a fall). They replace the standing stack's
+    full-sole contacts at reset (``l_foot_square``, ``r_foot_square``). A head task (``head_camera`` position
+    along x, gain 250, above the CoM task) tracks ``x_c + A sin(2 pi f t)`` with
+    ``x_c`` = 2 cm ahead of its standing position, frequency ``f`` and amplitude
+    ``A`` drawn per episode. A table (top at ``table_height``, near edge at
+    ``table_x``) stands ahead; the right gripper can put its pad on it.
+
+    **Actions** (``Discrete(3)``): 0 no change; 1 add the right-hand contact (a
+    reach to the table top, 5 cm behind the edge, valid when the hand is idle);
+    2 release it (valid when the hand reaches or is in contact).
+
+    **Observation**: see :class:`contactgym.envs.base.ContactEnv` (33 entries);
+    the right hand's target is the table point.
+
+    **Reward** per step: ``-20 * mean |head error|`` (m, sampled every 20 ms),
+    ``-0.05`` while the hand is in contact, ``-10`` on a fall (terminated).
+    **Truncated**: the time limit (8 s = 80 steps at 10 Hz).
+
+    **Reset options**: ``frequency`` (Hz), ``amplitude`` (m), ``table_x`` (m),
+    ``table_height`` (m).
+    """
+
+    ACTIONS = ("none", "add_hand_contact", "release")
+    RANGES = {
+        "frequency": (0.2, 1.0),
+        "amplitude": (0.03, 0.06),
+        "table_x": (0.45, 0.55),
+        "table_height": (0.72, 0.8),
+    }
+    support_size = 0.04
+    head_gain = 250.0
+    chunk_ticks = 2
+
+    def __init__(self, time_limit: float = 8.0, **kwargs):
+        super().__init__(time_limit=time_limit, **kwargs)
+
+    def _scene(self, p: dict) -> str:
+        depth = 0.6
+        return (
+            'name = "swing"\n[floor]\nfriction = 0.8\n[[table]]\n'
+            f"x = {p['table_x'] + 0.5 * depth!r}\ny = -0.3\nyaw = 0.0\nheight = {p['table_height']!r}\n"
+            f"depth = {depth}\nwidth = 0.6\nthickness = 0.04\nfriction = 0.6\n"
+        )
+
+    def _table_point(self) -> np.ndarray:
+        return np.array([self.params["table_x"] + 0.05, -0.3, self.params["table_height"]])
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.params = self._draw_params(options)
+        self._start(self._scene(self.params), settle=0.0)
+        ep = self._episode
+        for name in FOOT_CONTACTS:
+            ep.remove_contact(name)
+            ep.add_contact(name + "_square", frame=name[0] + "_sole", size=(self.support_size, self.support_size), mu=0.8)
+        _, head = self.model.frame_placement(ep.q, "head_camera")
+        self._head0 = float(head[0]) + 0.02
+        ep.add_task("head", "pose", priority=5, kp=self.head_gain, frame="head_camera", target=head, mask=[True, False, False, False, False, False])
+        ep.step(int(round(0.3 / ep.control_dt)))
+        ep.clear_records()
+        self._t0 = ep.time
+        self._errors: list[float] = []
+        f = self._features()
+        return self._observe(f), self._info(f, head_error=0.0, fall=None, params=dict(self.params))
+
+    def _reference(self, t: float) -> tuple[float, float, float]:
+        w = 2.0 * math.pi * self.params["frequency"]
+        a = self.params["amplitude"]
+        return self._head0 + a * math.sin(w * t), a * w * math.cos(w * t), -a * w * w * math.sin(w * t)
+
+    def _track(self, t: float) -> None:
+        ep = self._episode
+        _, head = self.model.frame_placement(ep.q, "head_camera")
+        x, xd, xdd = self._reference(t)
+        self._errors.append(abs(float(head[0]) - self._reference(t)[0]))
+        target = np.array([x, head[1], head[2]])
+        ep.set_task_reference("head", target=target, velocity=[xd, 0, 0, 0, 0, 0], acceleration=[xdd, 0, 0, 0, 0, 0])
+
+    def action_masks(self) -> np.ndarray:
+        busy = self._hand_busy("right")
+        return np.array([True, not busy, busy])
+
+    def step(self, action):
+        a = self._check_action(action)
+        if not self.action_masks()[a]:
+            a = 0  # masked: no change
+        if a == 1:
+            self._reach("right", self._table_point(), _PAD_ON_TOP)
+        elif a == 2:
+            self._release("right")
+        self._errors = []
+        self._run(self.ticks_per_decision, chunk=self.chunk_ticks, before_chunk=self._track)
+        f = self._features()
+        fall = self._fall(f)
+        err = float(np.mean(self._errors)) if self._errors else 0.0
+        in_contact = "r_hand" in f["contact_force"]
+        reward = -20.0 * err - (0.05 if in_contact else 0.0)
+        if fall is not None:
+            reward -= 10.0
+            self._needs_reset = True
+        info = self._info(f, head_error=err, fall=fall, params=dict(self.params))
+        return self._observe(f), float(reward), fall is not None, False, info

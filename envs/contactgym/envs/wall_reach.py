@@ -1,0 +1,149 @@
+"""``contactgym/WallReach-v0``: pushed forward, the humanoid may catch itself on a
+wall with its hands (seed 002, experiment C). The agent decides when, and with
+which hand, to reach; the controller's ``reach`` option executes the decision
+(pre-contact point 10 cm off the wall, along the normal, contact on touch).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from contactgym.envs.geometry import rot_z
+from contactgym.envs.base import FOOT_LINKS, HANDS, ContactEnv
+
+#: Pad orientation on a wall facing -x (pad z into the wall, pad x up), before the wall's yaw.
+_PAD_ON_WALL = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
+
+
+class WallReachEnv(ContactEnv):
+    """Balance after a forward push, with a wall ahead to lean on.
+
+    Each episode the robot stands (0.3 s of settling, not part of the episode),
+    then a push at the chest, forward, lasts ``push_duration``; its force is drawn
+    in ``push_force`` so that the weaker pushes are absorbed by the standing
+    controller and the stronger ones topple the robot unless a hand catches it.
+    A wall stands ahead at ``wall_distance`` with ``wall_height`` and ``wall_yaw``.
+
+    **Actions** (``Discrete(5)``); invalid ones are masked by :meth:`action_masks`:
+
+    ===  ===========================  ========================================
+    id   action                       valid when
+    ===  ===========================  ========================================
+    0    wait                         always
+    1    reach with the left hand     the left hand is idle
+    2    reach with the right hand    the right hand is idle
+    3    reach with both hands        both hands are idle
+    4    release both hands           a hand reaches or is in contact
+    ===  ===========================  ========================================
+
+    A reach goes to the wall point at the hand's lateral offset (+-0.25 m) and
+    ``hand_height``; the contact (5 x 5 cm, mu 0.7) is made when the simulator
+    detects the touch.
+
+    **Observation**: see :class:`contactgym.envs.base.ContactEnv` (33 entries);
+    the hand targets are the wall points above.
+
+    **Reward**: ``+10`` on success, ``-10`` on a fall, ``-0.5`` per contact made,
+    ``-0.01 * mean((tau / 100 N m)^2)`` per step (effort).
+
+    **Success** (terminated): after the push, the CoM speed stays below 0.05 m/s
+    for 0.5 s with both feet on the floor. **Fall** (terminated): the pelvis below
+    0.55 m, a link other than the feet and hands touching, the simulation ending
+    (diverged, non-finite torques) or the controller infeasible for 0.5 s.
+    **Truncated**: the time limit (4 s = 40 steps at 10 Hz, by ``gymnasium.make``).
+
+    **Reset options** fix the episode's parameters: ``push_force`` (N),
+    ``wall_distance`` (m), ``wall_height`` (m), ``wall_yaw`` (deg).
+
+    ``info``: ``success``, ``fall`` (reason or None), ``contacts_made``, and the
+    diagnostics of :meth:`ContactEnv._info` (contacts, forces, robustness,
+    option phases, controller time per tick, controller-simulator consistency).
+    """
+
+    ACTIONS = ("wait", "reach_left", "reach_right", "reach_both", "release")
+    RANGES = {
+        "push_force": (40.0, 220.0),
+        "wall_distance": (0.8, 1.2),
+        "wall_height": (1.6, 2.2),
+        "wall_yaw": (-5.0, 5.0),
+    }
+    push_duration = 0.2
+    hand_height = 1.15
+    calm_speed = 0.05
+    calm_time = 0.5
+
+    # ------------------------------------------------------------ scene
+    def _scene(self, p: dict) -> str:
+        return (
+            'name = "wall_reach"\n[floor]\nfriction = 0.8\n[[wall]]\n'
+            f"distance = {p['wall_distance']!r}\nheight = {p['wall_height']!r}\nyaw = {p['wall_yaw']!r}\n"
+            "width = 3.0\nthickness = 0.1\nfriction = 0.7\n"
+        )
+
+    def _hand_target(self, hand: str) -> tuple[np.ndarray, np.ndarray]:
+        r = rot_z(self.params["wall_yaw"])
+        y = 0.25 if hand == "left" else -0.25
+        p = r @ np.array([self.params["wall_distance"], y, 0.0]) + np.array([0.0, 0.0, self.hand_height])
+        return p, r @ _PAD_ON_WALL
+
+    # ------------------------------------------------------------ gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.params = self._draw_params(options)
+        self._start(self._scene(self.params), settle=0.3)
+        self._episode.push("chest", [self.params["push_force"], 0.0, 0.0], duration=self.push_duration)
+        self._calm = 0.0
+        self._contacts_made = 0
+        f = self._features()
+        return self._observe(f), self._info(f, success=False, fall=None, contacts_made=0, params=dict(self.params))
+
+    def action_masks(self) -> np.ndarray:
+        busy = {h: self._hand_busy(h) for h in HANDS}
+        return np.array([True, not busy["left"], not busy["right"], not (busy["left"] or busy["right"]), busy["left"] or busy["right"]])
+
+    def step(self, action):
+        a = self._check_action(action)
+        if not self.action_masks()[a]:
+            # An invalid action (masked for MaskablePPO) is a wait: a reach while the
+            # hand is busy or a release with nothing to release changes nothing.
+            a = 0
+        hands = {1: ("left",), 2: ("right",), 3: ("left", "right")}.get(a, ())
+        for h in hands:
+            p, r = self._hand_target(h)
+            self._reach(h, p, r)
+        if a == 4:
+            for h in HANDS:
+                self._release(h)
+        before = sum(self._hands[h]["touches"] for h in HANDS)
+        self._run(self.ticks_per_decision)
+        made = sum(self._hands[h]["touches"] for h in HANDS) - before
+        self._contacts_made += made
+
+        f = self._features()
+        fall = self._fall(f)
+        feet_down = all(link in f["touching"] for link in FOOT_LINKS)
+        com_speed = self._max_com_speed()
+        if self.time > self.push_duration and com_speed < self.calm_speed and feet_down:
+            self._calm += 1.0 / self.decision_hz
+        else:
+            self._calm = 0.0
+        success = fall is None and self._calm >= self.calm_time - 1e-9
+        tau = np.asarray(f["ctrl"].tau)
+        reward = -0.5 * made - 0.01 * float(np.mean((tau / 100.0) ** 2))
+        if fall is not None:
+            reward -= 10.0
+        elif success:
+            reward += 10.0
+        terminated = fall is not None or success
+        if terminated:
+            self._needs_reset = True
+        info = self._info(f, success=success, fall=fall, contacts_made=self._contacts_made, com_speed=com_speed, params=dict(self.params))
+        return self._observe(f), float(reward), terminated, False, info
+
+    def _max_com_speed(self) -> float:
+        """Largest CoM speed over the last step's ticks (finite differences of the
+        recorded CoM), m/s."""
+        com = self._episode.records()["com"][-(self.ticks_per_decision + 1):]
+        if len(com) < 2:
+            return 0.0
+        return float(np.max(np.linalg.norm(np.diff(com, axis=0), axis=1)) / self._episode.control_dt)
