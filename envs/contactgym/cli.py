@@ -6,7 +6,7 @@ Subcommands:
     Prints a summary of a robot model: name, sizes, mass, centre of mass, every
     joint with its limits, and the frames.
 
-``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced] [--suites dynamics,hqp,controller]``
+``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced] [--suites dynamics,hqp,controller,closed_loop,envs]``
     Times the Rust algorithms (GIL released, per-call wall clock) and prints a
     table, or with ``--json`` exactly one JSON object on stdout::
 
@@ -18,7 +18,11 @@ The ``dynamics`` suite runs on each model; the ``hqp`` suite runs on the
 stored corpus of controller-shaped hierarchies (``rust/hqp/benches/data`` in
 the repository, or ``$CONTACTGYM_HQP_CORPUS``); the ``controller`` suite times
 the whole control tick (``controller.tick``) on the reference stacks (a)
-(humanoid) and (b) (talos_reduced).
+(humanoid) and (b) (talos_reduced); ``closed_loop`` the standing robot under
+the controller in rapier (``closed_loop.standing``, with ``rtf``, the real-time
+factor) and ``envs`` one agent step of each environment (``env.step``, with
+``per_s``, agent steps per second on one core, and ``rtf``); see
+:mod:`contactgym.bench_envs`.
 
 ``MODEL`` is ``humanoid`` (this project's ``models/humanoid/humanoid.urdf``),
 ``talos_reduced`` (from the ``example-robot-data`` package, if installed), or a
@@ -45,7 +49,7 @@ from contactgym import _core, paths
 #: Models known by name; anything else given as MODEL is read as a URDF path.
 KNOWN_MODELS = ("humanoid", "talos_reduced")
 #: Benchmark suites of ``contactgym bench``.
-SUITES = ("dynamics", "hqp", "controller")
+SUITES = ("dynamics", "hqp", "controller", "closed_loop", "envs")
 
 _TALOS_IN_PACKAGE = "cmeel.prefix/share/example-robot-data/robots/talos_data/robots/talos_reduced.urdf"
 
@@ -183,6 +187,14 @@ def run_bench(
                 note("skipping controller stack (b): the example-robot-data package is not installed")
             else:
                 results.extend(_core.bench_controller(str(talos), "talos_reduced", "b", seconds))
+        if "closed_loop" in suites:
+            from contactgym.bench_envs import bench_closed_loop
+
+            results.extend(bench_closed_loop(seconds))
+        if "envs" in suites:
+            from contactgym.bench_envs import bench_envs
+
+            results.extend(bench_envs(seconds))
     except (ValueError, RuntimeError) as e:
         raise CliError(str(e)) from e
     return {"machine": machine_info(), "results": results}
@@ -200,7 +212,7 @@ def format_table(report: dict) -> str:
         f"{m['rustc'] or 'rustc unknown'}, contactgym {m['contactgym']}",
         "",
     ]
-    rows = [("name", "model", "size", "mean µs", "median µs", "p99 µs", "n")]
+    rows = [("name", "model", "size", "mean µs", "median µs", "p99 µs", "n", "per_s", "rtf")]
     for r in report["results"]:
         rows.append(
             (
@@ -211,6 +223,8 @@ def format_table(report: dict) -> str:
                 f"{r['median_us']:.2f}",
                 f"{r['p99_us']:.2f}",
                 str(r["n"]),
+                f"{r['per_s']:.1f}" if "per_s" in r else "",
+                f"{r['rtf']:.2f}" if "rtf" in r else "",
             )
         )
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]

@@ -46,8 +46,8 @@ class SwingEnv(ContactEnv):
     RANGES = {
         "frequency": (0.2, 1.0),
         "amplitude": (0.03, 0.06),
-        "table_x": (0.45, 0.55),
-        "table_height": (0.72, 0.8),
+        "table_x": (0.30, 0.38),
+        "table_height": (0.80, 0.86),
     }
     support_size = 0.04
     head_gain = 250.0

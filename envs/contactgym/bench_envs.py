@@ -1,0 +1,88 @@
+"""Benchmarks of the closed loop and of the environments, in the
+``contactgym bench --json`` format (one dict per result):
+
+* ``closed_loop.standing``: the humanoid standing on the floor under the
+  controller, at the simulator's validated default rates (control 2 ms,
+  physics 1 ms) and at the environments' rates (10 ms / 5 ms); per control
+  tick, with the real-time factor ``rtf``;
+* ``env.step``: one agent decision of each environment (``per_s`` = agent
+  steps per second on one core, ``rtf`` = simulated / wall time). WallReach is
+  played by the capture-point baseline (pushes, falls and hand contacts
+  included); Swing and Armchair by "wait".
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from contactgym import _core, paths
+
+
+def _stats(name: str, model: str, size: dict, samples_us: list[float], **extra) -> dict:
+    a = np.asarray(samples_us, dtype=float)
+    return dict(
+        name=name, model=model, size=size, mean_us=float(a.mean()), median_us=float(np.median(a)),
+        p99_us=float(np.percentile(a, 99)), n=int(a.size), **extra,
+    )
+
+
+def bench_closed_loop(seconds: float) -> list[dict]:
+    model = _core.Model.from_urdf(str(paths.humanoid_urdf()))
+    out = []
+    for control_dt, physics_dt, extra in ((0.002, 0.001, {}), (0.01, 0.005, dict(self_collisions=False, forces_first=True))):
+        ep = _core.Episode(model, str(paths.scene_file("floor")), control_dt=control_dt, physics_dt=physics_dt, **extra)
+        ep.step(int(0.2 / control_dt))
+        ep.clear_records()
+        samples, sim = [], 0.0
+        t_end = time.perf_counter() + seconds
+        while time.perf_counter() < t_end:
+            t = time.perf_counter()
+            ep.step(10)
+            samples.append((time.perf_counter() - t) * 1e6 / 10)
+            sim += 10 * control_dt
+        wall = sum(samples) * 10 / 1e6
+        size = dict(nv=model.nv, control_dt=control_dt, physics_dt=physics_dt, contacts=len(ep.contact_names))
+        out.append(_stats("closed_loop.standing", "humanoid", size, samples, rtf=sim / wall, per_s=len(samples) * 10 / wall))
+    return out
+
+
+def bench_envs(seconds: float) -> list[dict]:
+    import gymnasium as gym
+
+    import contactgym  # noqa: F401
+    from contactgym.envs import ENV_IDS
+
+    out = []
+    for env_id in ENV_IDS:
+        env = gym.make(env_id)
+        policy = _capture_point if env_id.endswith("WallReach-v0") else (lambda obs, env, state: 0)
+        samples, seed = [], 0
+        t_end = time.perf_counter() + seconds
+        while time.perf_counter() < t_end or not samples:
+            obs, _ = env.reset(seed=seed)
+            seed += 1
+            state: dict = {}
+            while True:
+                a = policy(obs, env.unwrapped, state)
+                t = time.perf_counter()
+                obs, r, term, trunc, info = env.step(a)
+                samples.append((time.perf_counter() - t) * 1e6)
+                if term or trunc or time.perf_counter() > t_end:
+                    break
+        hz = env.unwrapped.decision_hz
+        per_s = 1e6 / float(np.mean(samples))
+        size = dict(decision_hz=hz, ticks_per_step=env.unwrapped.ticks_per_decision, obs=env.observation_space.shape[0],
+                    actions=int(env.action_space.n), episodes=seed)
+        out.append(_stats("env.step", env_id, size, samples, per_s=per_s, rtf=per_s / hz))
+        env.close()
+    return out
+
+
+def _capture_point(obs, env, state) -> int:
+    """The capture-point baseline (agents/baselines.py), inlined so the package does not import agents/."""
+    if not state.get("done") and obs[9] < 0 and env.action_masks()[3]:
+        state["done"] = True
+        return 3
+    return 0
