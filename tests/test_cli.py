@@ -42,7 +42,7 @@ def test_bench_json_schema_and_positive_numbers():
     assert isinstance(machine["cores"], int) and machine["cores"] >= 1
 
     results = report["results"]
-    assert {r["name"] for r in results} >= DYNAMICS | HQP | {"controller.tick"}
+    assert {r["name"] for r in results} >= DYNAMICS | HQP | {"controller.tick", "closed_loop.standing", "env.step"}
     model = contactgym.Model.from_urdf(str(HUMANOID))
     for r in results:
         assert set(r) >= {"name", "model", "size", "mean_us", "median_us", "p99_us", "n"}, r
@@ -57,10 +57,17 @@ def test_bench_json_schema_and_positive_numbers():
         elif r["name"] == "controller.tick":
             assert r["model"].startswith(("humanoid stack (a)", "talos_reduced stack (b)")), r
             assert r["size"]["nv"] >= model.nv and r["size"]["variables"] > r["size"]["nv"], r
+        elif r["name"] == "closed_loop.standing":
+            assert r["rtf"] > 0 and r["per_s"] > 0 and r["size"]["contacts"] == 2, r
+        elif r["name"] == "env.step":
+            assert r["model"].startswith("contactgym/") and r["per_s"] > 0, r
+            assert r["rtf"] == r["per_s"] / r["size"]["decision_hz"], r
         else:
             assert r["name"] in HQP, r
             assert set(r["size"]) == {"n", "levels", "equalities", "inequalities"}, r
             assert r["size"]["n"] > 0 and r["size"]["levels"] > 0, r
+    assert {r["model"] for r in results if r["name"] == "env.step"} == {
+        "contactgym/WallReach-v0", "contactgym/Swing-v0", "contactgym/Armchair-v0"}
     (jac,) = [r for r in results if r["name"] == "dynamics.frame_jacobians"]
     assert jac["size"]["frames"] == len(model.frame_names)
 
@@ -109,3 +116,10 @@ def test_info_unknown_model_is_a_clear_error():
     proc = cli("info", "nowhere.urdf", check=False)
     assert proc.returncode == 2
     assert "nowhere.urdf" in proc.stderr and "humanoid" in proc.stderr
+
+
+def test_eval_runs_the_agents_evaluation(tmp_path):
+    out = tmp_path / "eval.json"
+    proc = cli("eval", "--baselines", "never_reach", "--episodes", "1", "--workers", "1", "--out", str(out))
+    assert "never_reach" in proc.stdout
+    assert json.loads(out.read_text())["agents"]["never_reach"]["falls"] in (0, 1)

@@ -24,6 +24,10 @@ factor) and ``envs`` one agent step of each environment (``env.step``, with
 ``per_s``, agent steps per second on one core, and ``rtf``); see
 :mod:`contactgym.bench_envs`.
 
+``contactgym eval [--env ID] [--model PATH] [--episodes N] [--baselines all|none|a,b] [--out FILE]``
+    Evaluates a saved agent and the scripted baselines on held-out seeds and
+    prints the table (``agents/evaluate.py`` of the source tree, same options).
+
 ``MODEL`` is ``humanoid`` (this project's ``models/humanoid/humanoid.urdf``),
 ``talos_reduced`` (from the ``example-robot-data`` package, if installed), or a
 path to a URDF file.
@@ -349,17 +353,49 @@ def build_parser() -> argparse.ArgumentParser:
         "--suites",
         default=",".join(SUITES),
         help="comma-separated benchmark suites: dynamics (per model), hqp (the stored corpus), "
-        "controller (the whole tick on stacks (a) and (b)); default: all",
+        "controller (the whole tick on stacks (a) and (b)), closed_loop (standing in rapier), "
+        "envs (one agent step of each environment); default: all",
     )
     bench.set_defaults(func=cmd_bench)
+
+    ev = sub.add_parser(
+        "eval",
+        help="evaluate a saved agent and/or the baselines on held-out seeds (agents/evaluate.py)",
+        add_help=False,
+    )
+    ev.set_defaults(func=cmd_eval)
     return parser
+
+
+def agents_dir() -> Path:
+    """The repository's ``agents/`` directory (next to ``models/``)."""
+    try:
+        d = paths.models_dir().parent / "agents"
+    except FileNotFoundError as e:
+        raise CliError(str(e)) from None
+    if not (d / "evaluate.py").is_file():
+        raise CliError(f"agents/evaluate.py not found in {d}; run from a source checkout")
+    return d
+
+
+def cmd_eval(args: argparse.Namespace, rest: Sequence[str] = ()) -> int:
+    """``contactgym eval ARGS``: ``agents/evaluate.py ARGS`` (same options)."""
+    d = agents_dir()
+    sys.path.insert(0, str(d))
+    import evaluate  # noqa: PLC0415  (agents/evaluate.py, found at run time)
+
+    return evaluate.main(list(rest))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``contactgym`` console script; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, rest = parser.parse_known_args(argv)
     try:
+        if args.command == "eval":
+            return cmd_eval(args, rest)
+        if rest:
+            parser.error(f"unrecognized arguments: {' '.join(rest)}")
         return args.func(args)
     except CliError as e:
         print(f"contactgym {args.command}: error: {e}", file=sys.stderr)
