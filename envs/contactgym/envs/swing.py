@@ -24,8 +24,9 @@ class SwingEnv(ContactEnv):
     full-sole contacts at reset (``l_foot_square``, ``r_foot_square``). A head task (``head_camera`` position
     along x, gain 250, above the CoM task) tracks ``x_c + A sin(2 pi f t)`` with
     ``x_c`` = 2 cm ahead of its standing position, frequency ``f`` and amplitude
-    ``A`` drawn per episode. A table (top at ``table_height``, near edge at
-    ``table_x``) stands ahead; the right gripper can put its pad on it.
+    ``A`` drawn per episode. A table top (at ``table_height``, centred at
+    ``table_x``) is ahead on the robot's right, a little above and ahead of the
+    hanging right gripper, which can put its pad on it (6 cm from its edge).
 
     **Actions** (``Discrete(3)``): 0 no change; 1 add the right-hand contact (a
     reach to the table top, 5 cm behind the edge, valid when the hand is idle);
@@ -46,8 +47,8 @@ class SwingEnv(ContactEnv):
     RANGES = {
         "frequency": (0.2, 1.0),
         "amplitude": (0.03, 0.06),
-        "table_x": (0.30, 0.38),
-        "table_height": (0.80, 0.86),
+        "table_x": (0.37, 0.41),
+        "table_height": (0.62, 0.66),
     }
     support_size = 0.04
     head_gain = 250.0
@@ -57,15 +58,18 @@ class SwingEnv(ContactEnv):
         super().__init__(time_limit=time_limit, **kwargs)
 
     def _scene(self, p: dict) -> str:
-        depth = 0.6
+        # A 40 x 40 cm top ahead on the robot's right: its inner edge 5 cm inside
+        # the right hand's line (y = -0.25), its near edge 6 cm behind the
+        # contact point, its centre at table_x.
         return (
             'name = "swing"\n[floor]\nfriction = 0.8\n[[table]]\n'
-            f"x = {p['table_x'] + 0.5 * depth!r}\ny = -0.3\nyaw = 0.0\nheight = {p['table_height']!r}\n"
-            f"depth = {depth}\nwidth = 0.6\nthickness = 0.04\nfriction = 0.6\n"
+            f"x = {p['table_x']!r}\ny = -0.4\nyaw = 0.0\nheight = {p['table_height']!r}\n"
+            "depth = 0.4\nwidth = 0.4\nthickness = 0.04\nfriction = 0.6\n"
         )
 
     def _table_point(self) -> np.ndarray:
-        return np.array([self.params["table_x"] + 0.05, -0.3, self.params["table_height"]])
+        """The right pad's contact point: on the top, 6 cm from its near edge."""
+        return np.array([self.params["table_x"] - 0.14, -0.25, self.params["table_height"]])
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
