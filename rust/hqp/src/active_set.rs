@@ -31,7 +31,12 @@ pub struct ActiveSetSolver {
 struct Workspace {
     rows: Vec<usize>,
     offset: Vec<usize>,
+    /// Level of each global row.
+    level_of: Vec<usize>,
     state: Vec<Activity>,
+    /// Highest level whose active set changed since the last factorization
+    /// (`rows.len()` when none): the HCOD is redone from there only.
+    dirty: usize,
     locked: Vec<bool>,
     /// How many times the dual test released each row in this solve, and the
     /// rows it may no longer release (anti-cycling, see [`MAX_RELEASES`]).
@@ -109,8 +114,11 @@ impl Workspace {
             offset.push(o);
             o += r;
         }
+        let level_of = rows.iter().enumerate().flat_map(|(k, &r)| std::iter::repeat_n(k, r)).collect();
         Self {
             hcod: Hcod::new(h.n, &rows),
+            dirty: 0,
+            level_of,
             rows,
             offset,
             state: vec![Activity::Inactive; m],
@@ -155,10 +163,17 @@ impl Workspace {
         }
     }
 
-    /// Loads, factorizes and solves the eHQP of the current active set into `xs`.
+    /// Sets the activity of global row `g`, marking its level for refactorization.
+    fn set_state(&mut self, g: usize, a: Activity) {
+        self.state[g] = a;
+        self.dirty = self.dirty.min(self.level_of[g]);
+    }
+
+    /// Factorizes (from the highest changed level on) and solves the eHQP of
+    /// the current active set into `xs`.
     fn ehqp(&mut self, h: &Hierarchy, options: &Options) -> Result<(), usize> {
-        self.hcod.load(h, &self.offset, &self.state);
-        self.hcod.factorize(options.rank_tolerance);
+        self.hcod.factorize_from(h, &self.offset, &self.state, self.dirty, options.rank_tolerance);
+        self.dirty = self.rows.len();
         self.hcod.solve(|k| options.damping_of(k), self.xs.as_mut_slice())
     }
 
@@ -183,10 +198,10 @@ impl Workspace {
             }
             let (lb, ub) = Self::bounds(h, &self.offset, g);
             if self.ax[g] > ub + tol {
-                self.state[g] = Activity::Upper;
+                self.set_state(g, Activity::Upper);
                 added += 1;
             } else if self.ax[g] < lb - tol {
-                self.state[g] = Activity::Lower;
+                self.set_state(g, Activity::Lower);
                 added += 1;
             }
         }
@@ -304,6 +319,8 @@ impl Workspace {
 
     fn run(&mut self, h: &Hierarchy, options: &Options) {
         self.sanitize(h);
+        // A new problem: every level is refactorized.
+        self.dirty = 0;
         self.released.fill(0);
         self.kept.fill(false);
         let m = self.state.len();
@@ -379,10 +396,10 @@ impl Workspace {
                 if self.released[g] > 0 && (alpha < 1e-12 || self.released[g] >= MAX_RELEASES) {
                     self.kept[g] = true;
                 }
-                self.state[g] = side;
+                self.set_state(g, side);
             } else if let Some((g, new)) = self.dual(h, tol) {
                 self.released[g] += 1;
-                self.state[g] = new;
+                self.set_state(g, new);
             } else {
                 status = Some(Status::Optimal);
                 break;

@@ -122,6 +122,23 @@ pub(crate) struct Hcod {
     /// Householder vectors of `Y` (column t acts on coordinates t..n).
     hv: DMatrix<f64>,
     hbeta: Vec<f64>,
+    /// `hpair[q] = v_{q+1} . v_q[1..]`, to apply reflections two at a time.
+    hpair: Vec<f64>,
+    /// Per level, its active columns as they were when the level was entered
+    /// (transformed by the reflections of the levels above only), in load
+    /// order: `entry` columns `start[k]..entry_end[k]`, with their global rows
+    /// in `entry_row`; `pos[g]` is the entry column of global row `g`.
+    entry: DMatrix<f64>,
+    entry_row: Vec<usize>,
+    entry_end: Vec<usize>,
+    pos: Vec<usize>,
+    /// Per level, the largest squared row norm of the levels above it.
+    big: Vec<f64>,
+    /// First level entered with the rank already `n`: its rows and those of
+    /// the levels below are stored untransformed (`levels()` if none).
+    raw_from: usize,
+    /// A factorization exists (the next one may keep its upper levels).
+    factorized: bool,
     /// Per level with dependent rows, the Householder QR of `M_k`
     /// (column-major, leading dimension the level's active count): reflections
     /// below and on the diagonal, strict upper part of `R_k` above, its
@@ -162,6 +179,14 @@ impl Hcod {
             rank: vec![0; p],
             hv: DMatrix::zeros(n, n),
             hbeta: vec![0.0; n],
+            hpair: vec![0.0; n],
+            entry: DMatrix::zeros(n, m),
+            entry_row: vec![usize::MAX; m],
+            entry_end: vec![0; p],
+            pos: vec![usize::MAX; m],
+            big: vec![0.0; p + 1],
+            raw_from: p,
+            factorized: false,
             qr: rows.iter().map(|&r| vec![0.0; r * r.min(n)]).collect(),
             qbeta: rows.iter().map(|&r| vec![0.0; r.min(n)]).collect(),
             rdiag: rows.iter().map(|&r| vec![0.0; r.min(n)]).collect(),
@@ -184,39 +209,39 @@ impl Hcod {
         self.rank.len()
     }
 
-    /// Copies the active rows (`state[g] != Inactive`, `offset[k]` = global
-    /// index of level k's first row) into the workspace, level by level.
-    pub fn load(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity]) {
-        let n = self.n;
-        self.row.clear();
-        self.target.clear();
-        let w = self.w.as_mut_slice();
-        for (k, level) in h.levels.iter().enumerate() {
-            let s = self.row.len();
-            self.start[k] = s;
-            for i in 0..level.rows() {
-                let g = offset[k] + i;
-                let b = match state[g] {
-                    Activity::Inactive => continue,
-                    Activity::Lower | Activity::Equal => level.lb[i],
-                    Activity::Upper => level.ub[i],
-                };
-                self.row.push(g);
-                self.target.push(b);
-            }
-            // Gather the active rows column by column (A is column-major).
-            let m = level.rows();
-            for (c, col) in level.a.as_slice().chunks_exact(m.max(1)).take(n).enumerate() {
-                for (j, &g) in self.row[s..].iter().enumerate() {
-                    w[(s + j) * n + c] = col[g - offset[k]];
-                }
-            }
-            for j in s..self.row.len() {
-                let col = &w[j * n..(j + 1) * n];
-                self.sqnorm[j] = dot(col, col);
-            }
+    /// Loads the active rows of levels `from..` (`state[g] != Inactive`,
+    /// `offset[k]` = global index of level k's first row) and factorizes them,
+    /// keeping the factorization of the levels above `from` as it is.
+    ///
+    /// The HCOD is computed level by level (Escande et al., IJRR 2014,
+    /// Sec. 3): the factors of levels `0..k` depend only on their own rows,
+    /// so an active-set change in level `k` leaves them valid and only levels
+    /// `k..` are refactorized. The columns of level `k` are then taken from the
+    /// snapshot made when the level was last entered (its rows transformed by
+    /// the reflections of the levels above, which have not changed); a row new
+    /// to the level is transformed afresh. `from = 0` is a full factorization
+    /// of `h` (required whenever `h` changed).
+    ///
+    /// Factorization, level by level: a row whose part outside the span of the
+    /// rows pivoted before it is below `rank_tol` times the largest norm of
+    /// the rows of its level and the levels above is dependent and moves to the
+    /// end of its level. Once the rank is `n`, the levels below get no
+    /// direction: their rows are kept untransformed ([`Hcod::raw_from`]), their
+    /// residuals and multipliers are computed from `x` and `Y^T`. Runs the
+    /// AVX2/FMA build of the kernels when the processor has them.
+    pub fn factorize_from(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity], from: usize, rank_tol: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd {
+            // SAFETY: `simd` is set only when AVX2 and FMA were detected.
+            return unsafe { self.factorize_avx2(h, offset, state, from, rank_tol) };
         }
-        self.start[h.levels.len()] = self.row.len();
+        self.factorize_impl(h, offset, state, from, rank_tol)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn factorize_avx2(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity], from: usize, rank_tol: f64) {
+        self.factorize_impl(h, offset, state, from, rank_tol)
     }
 
     fn swap_columns(&mut self, a: usize, b: usize) {
@@ -229,42 +254,112 @@ impl Hcod {
         self.sqnorm.swap(a, b);
     }
 
-    /// Factorizes the loaded rows level by level, in order: a row whose part
-    /// outside the span of the rows pivoted before it is below `rank_tol`
-    /// times the largest norm of the rows of its level and the levels above is
-    /// dependent and moves to the end of its level. Runs the AVX2/FMA build
-    /// of the kernels when the processor has them.
-    pub fn factorize(&mut self, rank_tol: f64) {
-        #[cfg(target_arch = "x86_64")]
-        if self.simd {
-            // SAFETY: `simd` is set only when AVX2 and FMA were detected.
-            return unsafe { self.factorize_avx2(rank_tol) };
+    /// Applies the reflections `0..t` of `Y^T` to the full-length column `x`,
+    /// two at a time.
+    #[inline(always)]
+    fn apply_reflections(hv: &[f64], hbeta: &[f64], hpair: &[f64], n: usize, t: usize, x: &mut [f64]) {
+        let mut q = 0;
+        while q + 1 < t {
+            let v1 = &hv[q * n + q..(q + 1) * n];
+            let v2 = &hv[(q + 1) * n + q + 1..(q + 2) * n];
+            reflect2(hbeta[q], v1, hbeta[q + 1], v2, hpair[q], &mut x[q..]);
+            q += 2;
         }
-        self.factorize_impl(rank_tol)
+        if q < t {
+            reflect(hbeta[q], &hv[q * n + q..(q + 1) * n], &mut x[q..]);
+        }
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn factorize_avx2(&mut self, rank_tol: f64) {
-        self.factorize_impl(rank_tol)
+    /// Gathers row `i` of `level` (A column-major) into column `j` of `w`.
+    #[inline(always)]
+    fn gather(w: &mut [f64], n: usize, level: &crate::problem::Level, i: usize, j: usize) {
+        let m = level.rows();
+        let a = level.a.as_slice();
+        for (c, wc) in w[j * n..(j + 1) * n].iter_mut().enumerate() {
+            *wc = a[c * m + i];
+        }
     }
 
     #[inline(always)]
-    fn factorize_impl(&mut self, rank_tol: f64) {
+    fn factorize_impl(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity], from: usize, rank_tol: f64) {
         let n = self.n;
-        let mact = self.row.len();
+        let p = self.levels();
+        let from = if self.factorized { from.min(p) } else { 0 };
+        self.factorized = true;
         let tol2 = rank_tol * rank_tol;
-        let mut t = 0;
+        self.row.truncate(self.start[from]);
+        self.target.truncate(self.start[from]);
+        self.raw_from = self.raw_from.min(p);
+        if self.raw_from > from {
+            self.raw_from = p;
+        }
+        let mut t = self.col0[from];
         // Squared norm of the largest row of the levels so far: the rank test
         // is relative to it, as the reference cascade's, not to the row's own
         // norm. A row whose new direction is tiny next to the rows above (say a
         // posture row almost in the span of the contact constraints near a
         // kinematic singularity) would otherwise get a pivot of round-off size
         // and an enormous, meaningless step along it.
-        let mut big = 0.0f64;
-        for k in 0..self.levels() {
+        let mut big = self.big[from];
+        // hpair is valid below `pairs` (the pair straddling `from` is new).
+        let mut pairs = t.saturating_sub(1);
+        for k in from..p {
+            let level = &h.levels[k];
+            let s = self.row.len();
+            self.start[k] = s;
             self.col0[k] = t;
-            let (s, e) = (self.start[k], self.start[k + 1]);
+            self.big[k] = big;
+            for i in 0..level.rows() {
+                let g = offset[k] + i;
+                let b = match state[g] {
+                    Activity::Inactive => continue,
+                    Activity::Lower | Activity::Equal => level.lb[i],
+                    Activity::Upper => level.ub[i],
+                };
+                self.row.push(g);
+                self.target.push(b);
+            }
+            let e = self.row.len();
+            self.start[k + 1] = e;
+            if k != from {
+                self.update_pairs(pairs, t);
+                pairs = t.saturating_sub(1);
+            }
+            if t == n {
+                // The rank is exhausted: the rows stay as they are.
+                self.raw_from = self.raw_from.min(k);
+                self.rank[k] = 0;
+                self.entry_end[k] = s;
+                for j in s..e {
+                    Self::gather(self.w.as_mut_slice(), n, level, self.row[j] - offset[k], j);
+                    let col = &self.w.as_slice()[j * n..(j + 1) * n];
+                    self.sqnorm[j] = dot(col, col);
+                }
+                continue;
+            }
+            // The level's columns at entry: from the snapshot when the
+            // reflections above are those it was taken with, else afresh.
+            let reuse = k == from && k > 0;
+            let (old_s, old_e) = (s, self.entry_end[k]);
+            for j in s..e {
+                let g = self.row[j];
+                let q = self.pos[g];
+                let w = self.w.as_mut_slice();
+                if reuse && (old_s..old_e).contains(&q) && self.entry_row[q] == g {
+                    w[j * n..(j + 1) * n].copy_from_slice(&self.entry.as_slice()[q * n..(q + 1) * n]);
+                } else {
+                    Self::gather(w, n, level, g - offset[k], j);
+                    Self::apply_reflections(self.hv.as_slice(), &self.hbeta, &self.hpair, n, t, &mut w[j * n..(j + 1) * n]);
+                }
+                let col = &w[j * n..(j + 1) * n];
+                self.sqnorm[j] = dot(col, col);
+            }
+            self.entry.as_mut_slice()[s * n..e * n].copy_from_slice(&self.w.as_slice()[s * n..e * n]);
+            for j in s..e {
+                self.entry_row[j] = self.row[j];
+                self.pos[self.row[j]] = j;
+            }
+            self.entry_end[k] = e;
             big = self.sqnorm[s..e].iter().fold(big, |a, &b| a.max(b));
             let dep = tol2 * big;
             // Columns piv..end are still to be pivoted; end..e are dependent.
@@ -290,9 +385,10 @@ impl Hcod {
                 self.hbeta[t] = beta;
                 pcol[0] = alpha;
                 pcol[1..].fill(0.0);
-                let rest = mact - piv - 1;
-                let apply = |j: usize| j < end || j >= e;
-                if piv + 1 < end && t + 1 < n {
+                // Only the undecided columns of this level: the levels below
+                // are transformed when they are entered.
+                let rest = end - piv - 1;
+                if rest > 0 && t + 1 < n {
                     // Pair H_t with the reflection of the next column, when that
                     // one is independent, and apply both in one pass.
                     let (next, others) = tail.split_at_mut(n);
@@ -305,25 +401,19 @@ impl Hcod {
                         next[t + 1] = alpha2;
                         next[t + 2..].fill(0.0);
                         let v21 = dot(v2, &v[1..]);
-                        for (jj, col) in others.chunks_exact_mut(n).take(rest - 1).enumerate() {
-                            if apply(piv + 2 + jj) {
-                                reflect2(beta, v, beta2, v2, v21, &mut col[t..]);
-                            }
+                        for col in others.chunks_exact_mut(n).take(rest - 1) {
+                            reflect2(beta, v, beta2, v2, v21, &mut col[t..]);
                         }
                         t += 2;
                         piv += 2;
                         continue;
                     }
-                    for (jj, col) in others.chunks_exact_mut(n).take(rest - 1).enumerate() {
-                        if apply(piv + 2 + jj) {
-                            reflect(beta, v, &mut col[t..]);
-                        }
+                    for col in others.chunks_exact_mut(n).take(rest - 1) {
+                        reflect(beta, v, &mut col[t..]);
                     }
                 } else {
-                    for (jj, col) in tail.chunks_exact_mut(n).take(rest).enumerate() {
-                        if apply(piv + 1 + jj) {
-                            reflect(beta, v, &mut col[t..]);
-                        }
+                    for col in tail.chunks_exact_mut(n).take(rest) {
+                        reflect(beta, v, &mut col[t..]);
                     }
                 }
                 t += 1;
@@ -332,8 +422,19 @@ impl Hcod {
             self.rank[k] = piv - s;
             self.factorize_level(k);
         }
-        let p = self.levels();
         self.col0[p] = t;
+        self.update_pairs(pairs, t);
+    }
+
+    /// `hpair[q] = v_{q+1} . v_q[1..]` for the consecutive reflections
+    /// `q, q + 1 < t`, from `q = from` on.
+    fn update_pairs(&mut self, from: usize, t: usize) {
+        let n = self.n;
+        for q in from..t.saturating_sub(1) {
+            let v1 = &self.hv.as_slice()[q * n + q + 1..(q + 1) * n];
+            let v2 = &self.hv.as_slice()[(q + 1) * n + q + 1..(q + 2) * n];
+            self.hpair[q] = dot(v2, v1);
+        }
     }
 
     /// Householder QR of `M_k` into the level's scratch, when the level has
@@ -385,7 +486,7 @@ impl Hcod {
     pub fn solve_levels(&mut self, damping: impl Fn(usize) -> f64, upto: usize, x: &mut [f64]) -> Result<(), usize> {
         let n = self.n;
         self.y.fill(0.0);
-        for k in 0..upto {
+        for k in 0..upto.min(self.raw_from) {
             let (s, e) = (self.start[k], self.start[k + 1]);
             let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
             let w = self.w.as_slice();
@@ -465,6 +566,14 @@ impl Hcod {
         for t in (0..self.col0[upto]).rev() {
             reflect(self.hbeta[t], &self.hv.as_slice()[t * n + t..(t + 1) * n], &mut x[t..]);
         }
+        // The levels below the rank exhaustion (untransformed rows): x is
+        // fixed, their residuals are `a_j x - b_j`.
+        if upto > self.raw_from {
+            let w = self.w.as_slice();
+            for j in self.start[self.raw_from]..self.start[upto] {
+                self.rho[j] = dot(&w[j * n..(j + 1) * n], x) - self.target[j];
+            }
+        }
         Ok(())
     }
 
@@ -478,7 +587,17 @@ impl Hcod {
         let n = self.n;
         let w = self.w.as_slice();
         let c0k = self.col0[k];
-        if k < self.levels() {
+        if k < self.levels() && k >= self.raw_from {
+            // Untransformed rows: g = Y^T (A_k^T rho_k), all n coordinates.
+            self.g.fill(0.0);
+            for j in self.start[k]..self.start[k + 1] {
+                let rj = self.rho[j];
+                for (gt, wt) in self.g.iter_mut().zip(&w[j * n..(j + 1) * n]) {
+                    *gt += wt * rj;
+                }
+            }
+            Self::apply_reflections(self.hv.as_slice(), &self.hbeta, &self.hpair, n, c0k, &mut self.g);
+        } else if k < self.levels() {
             self.g[..c0k].fill(0.0);
             for j in self.start[k]..self.start[k + 1] {
                 let col = &w[j * n..j * n + c0k];
@@ -494,6 +613,11 @@ impl Hcod {
             let (s, e) = (self.start[i], self.start[i + 1]);
             let (ma, r, c0) = (e - s, self.rank[i], self.col0[i]);
             let lam = &mut self.lambda[s..e];
+            if i >= self.raw_from {
+                // No direction of its own: the least-norm multipliers are zero.
+                lam.fill(0.0);
+                continue;
+            }
             if ma == r {
                 // L^T lambda = -g_i, L = M_i lower-triangular: back substitution.
                 let m = |a: usize, c: usize| w[(s + a) * n + c0 + c];
