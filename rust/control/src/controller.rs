@@ -70,7 +70,22 @@ pub struct ControllerParams {
     /// physical and it is the non-motion that yields, so the predicted motion is
     /// a fall the simulator can reproduce. The environments use `true`.
     pub forces_first: bool,
+    /// Reflected rotor inertia per joint (model joint order; kg m^2 for revolute
+    /// joints), added to the joint rows of the mass matrix: the dynamics (39) become
+    /// `(A + diag(0, I_a)) qdd + b = S^T tau + sum J^T phi`. Empty = none. It must be
+    /// the simulator's (`SimParams::armature`; the episode copies it). See
+    /// [`effort_scaled_armature`].
+    pub armature: Vec<f64>,
     pub hqp: Options,
+}
+
+/// An armature proportional to each joint's effort limit, `I_a,j = k tau_max,j`
+/// (kg m^2 per N m): a stronger joint has a bigger motor and gearbox. `k = 1e-3`
+/// gives 0.3 kg m^2 on the 300 N m hips and knees, 0.03 on the wrists and 0.01 on the
+/// 10 N m grippers, the order of the reflected rotor inertias of HRP-2-class geared
+/// joints (rotor 1e-5..1e-4 kg m^2 times a gear ratio of 100..200, squared).
+pub fn effort_scaled_armature(model: &Model, k: f64) -> Vec<f64> {
+    (0..model.njoints()).map(|j| k * model.bodies[j + 1].effort_limit.max(0.0)).collect()
 }
 
 impl Default for ControllerParams {
@@ -86,6 +101,7 @@ impl Default for ControllerParams {
             characteristic_length: 1.0,
             slack_tolerance: 1e-6,
             forces_first: false,
+            armature: Vec::new(),
             hqp: Options::default(),
         }
     }
@@ -210,6 +226,9 @@ impl Controller {
         }
         Self::check_params(&params)?;
         let (nv, nj) = (model.nv, model.njoints());
+        if !params.armature.is_empty() && params.armature.len() != nj {
+            return Err(ControlError::InvalidValue { name: "armature".into(), reason: format!("needs one entry per joint ({nj}), got {}", params.armature.len()) });
+        }
         let data = Data::new(&model);
         let solver = ActiveSetSolver::new(params.hqp.clone());
         Ok(Controller {
@@ -253,6 +272,9 @@ impl Controller {
         }
         if !(p.task_damping >= 0.0 && p.task_damping.is_finite()) {
             return bad("task_damping", "must be finite and >= 0");
+        }
+        if p.armature.iter().any(|a| !(a.is_finite() && *a >= 0.0)) {
+            return bad("armature", "entries must be finite and >= 0");
         }
         if !(p.characteristic_length > 0.0) {
             return bad("characteristic_length", "must be > 0");
@@ -568,6 +590,10 @@ impl Controller {
         let (nv, nj) = (model.nv, model.njoints());
         self.b.copy_from(rnea::nle(&model, &mut self.data, q, v)?);
         self.m.copy_from(crba::crba(&model, &mut self.data, q)?);
+        for (j, a) in self.params.armature.iter().enumerate() {
+            let i = model.bodies[j + 1].idx_v;
+            self.m[(i, i)] += a;
+        }
         let com_drift = if self.tasks.iter().any(|t| matches!(t.kind, TaskKind::Com { .. })) {
             com::com_jacobian_and_centroidal(&model, &mut self.data, q)?;
             forward_kinematics_bias(&model, &mut self.data, q, v)?;

@@ -14,7 +14,7 @@ pub mod stacks;
 pub mod task;
 
 pub use contact::{Contact, ContactPhase, ContactSpec};
-pub use controller::{ControlOutput, ControlStatus, Controller, ControllerParams, LevelKind};
+pub use controller::{effort_scaled_armature, ControlOutput, ControlStatus, Controller, ControllerParams, LevelKind};
 pub use error::{ControlError, Result};
 pub use options::{Behaviour, OptionEvent, OptionKind, OptionParams, OptionPhase};
 pub use task::{Gain, Task, TaskKind};

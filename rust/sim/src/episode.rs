@@ -88,7 +88,8 @@ pub struct EpisodeParams {
     pub control_dt: f64,
     /// Physics step, s; `control_dt` must be an integer multiple of it.
     pub physics_dt: f64,
-    /// Simulator parameters; `dt` is overwritten by `physics_dt`.
+    /// Simulator parameters; `dt` is overwritten by `physics_dt`; `armature`, when
+    /// only one of `sim` and `controller` sets it, is copied to the other.
     pub sim: SimParams,
     /// Controller parameters; `dt` is overwritten by `control_dt`.
     pub controller: ControllerParams,
@@ -409,6 +410,15 @@ impl Episode {
         let mut params = params;
         params.sim.dt = params.physics_dt;
         params.controller.dt = params.control_dt;
+        // One armature for both sides (the controller must model the simulated rotors).
+        match (params.sim.armature.is_empty(), params.controller.armature.is_empty()) {
+            (false, true) => params.controller.armature = params.sim.armature.clone(),
+            (true, false) => params.sim.armature = params.controller.armature.clone(),
+            _ if params.sim.armature != params.controller.armature => {
+                return Err(SimError::Params { field: "armature", reason: "sim.armature and controller.armature differ".into() });
+            }
+            _ => {}
+        }
         let q0 = contactgym_control::stacks::humanoid_standing(&model).map_err(controller_error)?;
         let v0 = DVector::zeros(model.nv);
         let mut world = SimWorld::new(model.clone(), scene, params.sim.clone())?;

@@ -12,6 +12,7 @@
 //! | `max_speed` | 100 (m/s or rad/s) | any generalized speed above this after a step is reported as divergence |
 //! | `touch_distance` | 1 mm | a contact point counts as touching when its gap is below this or it carries a normal impulse |
 //! | `gravity` | the model's (0, 0, -9.81) | |
+//! | `armature` | empty (none) | per-joint reflected rotor inertia (kg m^2), added to the diagonal of the joint-space mass matrix (MuJoCo's `armature`); the controller must model the same values (`ControllerParams::armature`; [`crate::Episode`] copies them) |
 
 use crate::error::{Result, SimError};
 
@@ -48,6 +49,12 @@ pub struct SimParams {
     pub touch_distance: f64,
     /// Gravity in world axes; `None` takes the model's.
     pub gravity: Option<[f64; 3]>,
+    /// Reflected rotor inertia per joint (model joint order, kg m^2 or kg), added to the
+    /// diagonal of the multibody's generalized mass matrix; empty = none. A geared
+    /// actuator's rotor inertia times the squared gear ratio; it keeps the light distal
+    /// links (wrists, grippers) from reaching rates a held torque cannot follow at
+    /// large steps. See `contactgym_control::effort_scaled_armature`.
+    pub armature: Vec<f64>,
 }
 
 impl Default for SimParams {
@@ -64,6 +71,7 @@ impl Default for SimParams {
             max_speed: 100.0,
             touch_distance: 1e-3,
             gravity: None,
+            armature: Vec::new(),
         }
     }
 }
@@ -89,6 +97,9 @@ impl SimParams {
         }
         if !(self.touch_distance.is_finite() && self.touch_distance >= 0.0) {
             return bad("touch_distance", "must be finite and >= 0");
+        }
+        if self.armature.iter().any(|a| !(a.is_finite() && *a >= 0.0)) {
+            return bad("armature", "must be finite and >= 0");
         }
         if let Some(g) = self.gravity {
             if g.iter().any(|x| !x.is_finite()) {

@@ -17,7 +17,7 @@
 //!   `parent_M_child = frame1 · Rot_x(q) · frame2⁻¹ = (t, R · Rot_axis(q))`, the URDF
 //!   joint exactly, and rapier's joint coordinate is the model's `q`.
 //! * Joint damping is zero on every DoF (rapier's default is 0.1 per angular DoF),
-//!   armature and dry friction are zero.
+//!   dry friction is zero, armature is `SimParams::armature` (zero by default).
 //! * Contacts between parent and child are disabled on the joint; with
 //!   `self_collisions`, pairs of links whose colliders overlap at the neutral
 //!   configuration are filtered by a contact hook (see [`RobotLayout::excluded`]).
@@ -201,6 +201,15 @@ pub(crate) fn build(
         let mb = multibodies.get_multibody_mut(mb_index).expect("multibody exists");
         mb.damping_mut().fill(0.0);
         mb.armature_mut().fill(0.0);
+        if !params.armature.is_empty() {
+            if params.armature.len() != nb - 1 {
+                return Err(SimError::Params { field: "armature", reason: format!("needs one entry per joint ({}), got {}", nb - 1, params.armature.len()) });
+            }
+            for b in 1..nb {
+                let dof = mb.link(link_ids[b]).map(|l| l.assembly_id()).expect("link");
+                mb.armature_mut()[dof] = params.armature[b - 1];
+            }
+        }
         mb.frictions_mut().fill(0.0);
         mb.set_self_contacts_enabled(params.self_collisions);
     }
