@@ -1,11 +1,20 @@
 //! Criterion benchmarks on the controller-shaped corpus of `benches/data`
 //! (see `contactgym_hqp::corpus`): native active search cold and warm (ticks
 //! of the drifting sequence), and the clarabel cascade. Each prints its size.
+//!
+//! `sequences`: the recorded closed-loop ticks of `benches/data/sequences/*`
+//! (`dump_hierarchies` example of `contactgym-sim`: a forward push of 100 N x
+//! 0.2 s at control 10 ms, and quiet standing), replayed in order, each tick
+//! warm-started from the previous one as in the controller. One criterion
+//! iteration is one whole sequence (the first, cold, tick excluded from the
+//! per-tick figures printed after it: median, mean and p99 of the solve time
+//! over all replays).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use contactgym_hqp::corpus::{default_dir, load_dir};
 use contactgym_hqp::{cascade, ActiveSetSolver, Options};
 use std::hint::black_box;
+use std::time::Instant;
 
 fn corpus(c: &mut Criterion) {
     let problems = load_dir(&default_dir()).expect("the committed corpus loads");
@@ -46,5 +55,49 @@ fn corpus(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, corpus);
+fn sequences(c: &mut Criterion) {
+    let root = default_dir().join("sequences");
+    let mut dirs: Vec<_> = std::fs::read_dir(&root).expect("recorded sequences").filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_dir()).collect();
+    dirs.sort();
+    for dir in dirs {
+        let name = dir.file_name().unwrap().to_string_lossy().to_string();
+        let seq = load_dir(&dir).expect("sequence loads");
+        println!("hqp.sequence/{name}: {} ticks, {}", seq.len(), seq[0].size());
+        let mut group = c.benchmark_group(format!("hqp.sequence/{name}"));
+        group.sample_size(10);
+        let mut per_tick: Vec<f64> = Vec::new();
+        let (mut changes, mut factorizations, mut ticks) = (0, 0, 0);
+        group.bench_function("warm_replay", |b| {
+            b.iter(|| {
+                let mut solver = ActiveSetSolver::new(Options::default());
+                for (t, p) in seq.iter().enumerate() {
+                    let start = Instant::now();
+                    let s = solver.solve(black_box(&p.hierarchy)).unwrap();
+                    let us = start.elapsed().as_secs_f64() * 1e6;
+                    if t > 0 {
+                        per_tick.push(us);
+                        changes += s.iterations;
+                        factorizations += solver.factorizations();
+                        ticks += 1;
+                    }
+                }
+            })
+        });
+        group.finish();
+        per_tick.sort_by(f64::total_cmp);
+        let n = per_tick.len().max(1);
+        let pick = |q: f64| per_tick.get(((n as f64 * q) as usize).min(n - 1)).copied().unwrap_or(0.0);
+        println!(
+            "hqp.sequence/{name}: per warm tick median {:.0} us, mean {:.0} us, p99 {:.0} us over {} ticks; {:.1} active-set changes, {:.1} factorizations per tick",
+            pick(0.5),
+            per_tick.iter().sum::<f64>() / n as f64,
+            pick(0.99),
+            per_tick.len(),
+            changes as f64 / ticks.max(1) as f64,
+            factorizations as f64 / ticks.max(1) as f64
+        );
+    }
+}
+
+criterion_group!(benches, corpus, sequences);
 criterion_main!(benches);

@@ -11,6 +11,10 @@ use std::time::Instant;
 use contactgym_hqp::corpus::{default_dir, load_dir};
 use contactgym_hqp::{ActiveSetSolver, Options};
 
+fn solver_active_set(solver: &ActiveSetSolver) -> Option<contactgym_hqp::ActiveSet> {
+    solver.last().map(|s| s.active_set.clone())
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let dir = args.get(1).map(Into::into).unwrap_or_else(|| default_dir().join("sequences").join("push_forward"));
@@ -22,10 +26,13 @@ fn main() {
     for _ in 0..repeats {
         let mut solver = ActiveSetSolver::new(Options::default());
         for (t, p) in seq.iter().enumerate() {
+            let before = solver_active_set(&solver);
             let start = Instant::now();
-            let s = solver.solve(&p.hierarchy).unwrap();
+            let s = solver.solve(&p.hierarchy).unwrap().clone();
             times[t].push(start.elapsed().as_secs_f64() * 1e6);
-            info[t] = (s.iterations, format!("{:?}", s.status));
+            let f = solver.factorizations();
+            let diff = before.map(|b| b.changes_from(&s.active_set)).unwrap_or(0);
+            info[t] = (s.iterations, format!("{:?}, {f} factorizations, {diff} rows differ from the warm start", s.status));
         }
     }
     let mut med = Vec::new();
@@ -35,7 +42,7 @@ fn main() {
         if t > 0 {
             med.push(m);
         }
-        println!("{:24} {:4} changes {:14} {:9.0} us", p.name, info[t].0, info[t].1, m);
+        println!("{:24} {:4} changes {:62} {:9.0} us", p.name, info[t].0, info[t].1, m);
     }
     med.sort_by(f64::total_cmp);
     let mean = med.iter().sum::<f64>() / med.len() as f64;

@@ -12,6 +12,17 @@
 //! residual or multiplier is nonzero with the right sign is locked: every lower
 //! level must keep it, as in the cascade (10). The final least-norm
 //! regularization is a last level `min |x|^2`.
+//!
+//! Cost of an iteration. The HCOD being computed level by level (Escande et
+//! al., IJRR 2014), a change in the active set of level k leaves the factors
+//! of levels `0..k` valid: only levels `k..` are refactorized
+//! ([`Hcod::factorize_from`]), and the levels entered with the rank already
+//! exhausted (a robot tipping over with its joint-limit level (52) of Saab et
+//! al. infeasible: every direction is taken by level 4) are not transformed
+//! at all. When the only wrong-sign rows at a level are that level's own
+//! active inequalities (residuals of the wrong sign, no multiplier of a level
+//! above), all of them not yet released in this solve leave at once; the
+//! primal steps that follow block those that overshoot.
 
 use nalgebra::DVector;
 
@@ -37,6 +48,8 @@ struct Workspace {
     /// Highest level whose active set changed since the last factorization
     /// (`rows.len()` when none): the HCOD is redone from there only.
     dirty: usize,
+    /// eHQP factorizations in the last solve.
+    factorizations: usize,
     locked: Vec<bool>,
     /// How many times the dual test released each row in this solve, and the
     /// rows it may no longer release (anti-cycling, see [`MAX_RELEASES`]).
@@ -59,6 +72,16 @@ impl ActiveSetSolver {
 
     pub fn options(&self) -> &Options {
         &self.options
+    }
+
+    /// The last solution, if any (its active set is the next warm start).
+    pub fn last(&self) -> Option<&Solution> {
+        self.ws.as_ref().map(|ws| &ws.solution)
+    }
+
+    /// Number of eHQP factorizations (full or from a level) the last solve made.
+    pub fn factorizations(&self) -> usize {
+        self.ws.as_ref().map_or(0, |ws| ws.factorizations)
     }
 
     /// Forgets the warm start: the next solve starts from the equalities only.
@@ -118,6 +141,7 @@ impl Workspace {
         Self {
             hcod: Hcod::new(h.n, &rows),
             dirty: 0,
+            factorizations: 0,
             level_of,
             rows,
             offset,
@@ -173,6 +197,7 @@ impl Workspace {
     /// the current active set into `xs`.
     fn ehqp(&mut self, h: &Hierarchy, options: &Options) -> Result<(), usize> {
         self.hcod.factorize_from(h, &self.offset, &self.state, self.dirty, options.rank_tolerance);
+        self.factorizations += 1;
         self.dirty = self.rows.len();
         self.hcod.solve(|k| options.damping_of(k), self.xs.as_mut_slice())
     }
@@ -259,7 +284,7 @@ impl Workspace {
     /// The dual test at the eHQP solution; returns the row to change and its
     /// new activity: inactive, or held at its other bound when the level's
     /// least squares pushed it past that one.
-    fn dual(&mut self, h: &Hierarchy, tol: f64) -> Option<(usize, Activity)> {
+    fn dual(&mut self, h: &Hierarchy, tol: f64) -> usize {
         let p = self.hcod.levels();
         for (g, s) in self.state.iter().enumerate() {
             self.locked[g] = *s == Activity::Equal || self.kept[g];
@@ -267,11 +292,10 @@ impl Workspace {
         let mut free_above = 0;
         for k in 0..=p {
             let mut worst: Option<(usize, f64)> = None;
-            let mut consider = |g: usize, v: f64| {
-                if worst.is_none_or(|(_, w)| v > w) {
-                    worst = Some((g, v));
-                }
-            };
+            // Wrong-sign rows of level k itself, and whether a row above has
+            // a wrong-sign multiplier.
+            let mut own = 0;
+            let mut above = false;
             if free_above > 0 {
                 self.hcod.multipliers(k);
                 for j in 0..self.hcod.start[k] {
@@ -281,7 +305,12 @@ impl Workspace {
                     }
                     let l = self.hcod.lambda[j];
                     match sign_test(self.state[g], l, tol) {
-                        Some(true) => consider(g, l.abs()),
+                        Some(true) => {
+                            above = true;
+                            if worst.is_none_or(|(_, w)| l.abs() > w) {
+                                worst = Some((g, l.abs()));
+                            }
+                        }
                         Some(false) => {
                             self.locked[g] = true;
                             free_above -= 1;
@@ -298,29 +327,58 @@ impl Workspace {
                     }
                     let r = self.hcod.rho[j];
                     match sign_test(self.state[g], r, tol) {
-                        Some(true) => consider(g, r.abs()),
+                        Some(true) => {
+                            own += 1;
+                            if worst.is_none_or(|(_, w)| r.abs() > w) {
+                                worst = Some((g, r.abs()));
+                            }
+                        }
                         Some(false) => self.locked[g] = true,
                         None => free_above += 1,
                     }
                 }
             }
             if let Some((g, _)) = worst {
-                let (lb, ub) = Self::bounds(h, &self.offset, g);
-                let new = match self.state[g] {
-                    Activity::Upper if self.ax[g] < lb - tol => Activity::Lower,
-                    Activity::Lower if self.ax[g] > ub + tol => Activity::Upper,
-                    _ => Activity::Inactive,
-                };
-                return Some((g, new));
+                if above || own == 1 || self.released[g] > 0 {
+                    self.release(h, g, tol);
+                    return 1;
+                }
+                // Only rows of level k itself have the wrong sign: release
+                // every one not released before in this solve at once (the
+                // primal steps that follow block those that overshoot),
+                // rather than one per factorization.
+                let mut changed = 0;
+                for j in self.hcod.start[k]..self.hcod.start[k + 1] {
+                    let g = self.hcod.row[j];
+                    if !self.locked[g] && self.released[g] == 0 && sign_test(self.state[g], self.hcod.rho[j], tol) == Some(true) {
+                        self.release(h, g, tol);
+                        changed += 1;
+                    }
+                }
+                return changed;
             }
         }
-        None
+        0
+    }
+
+    /// Releases active row `g` (the dual test): inactive, or held at its
+    /// other bound when `x` is already past that one.
+    fn release(&mut self, h: &Hierarchy, g: usize, tol: f64) {
+        let (lb, ub) = Self::bounds(h, &self.offset, g);
+        let new = match self.state[g] {
+            Activity::Upper if self.ax[g] < lb - tol => Activity::Lower,
+            Activity::Lower if self.ax[g] > ub + tol => Activity::Upper,
+            _ => Activity::Inactive,
+        };
+        self.released[g] += 1;
+        self.set_state(g, new);
     }
 
     fn run(&mut self, h: &Hierarchy, options: &Options) {
         self.sanitize(h);
         // A new problem: every level is refactorized.
         self.dirty = 0;
+        self.factorizations = 0;
         self.released.fill(0);
         self.kept.fill(false);
         let m = self.state.len();
@@ -397,14 +455,15 @@ impl Workspace {
                     self.kept[g] = true;
                 }
                 self.set_state(g, side);
-            } else if let Some((g, new)) = self.dual(h, tol) {
-                self.released[g] += 1;
-                self.set_state(g, new);
+                iterations += 1;
             } else {
-                status = Some(Status::Optimal);
-                break;
+                let changed = self.dual(h, tol);
+                if changed == 0 {
+                    status = Some(Status::Optimal);
+                    break;
+                }
+                iterations += changed;
             }
-            iterations += 1;
             status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
         }
         let status = status.expect("the loop ends with a status");
