@@ -89,7 +89,7 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
 /// (``add_task``, ``add_contact``, ``start_option``...) is ``contactgym.Controller``'s.
 #[pyclass(name = "Episode", module = "contactgym._core", unsendable)]
 pub struct PyEpisode {
-    ep: Episode,
+    pub(crate) ep: Episode,
 }
 
 #[pymethods]

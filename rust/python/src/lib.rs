@@ -13,6 +13,7 @@ mod errors;
 mod gauss;
 mod hqp;
 mod model;
+mod render;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -23,5 +24,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     controller::register(m)?;
     episode::register(m)?;
     bench::register(m)?;
+    render::register(m)?;
     Ok(())
 }

@@ -139,7 +139,7 @@ fn projection_of_a_hand_computed_point() {
     r.render(&w, &Camera::fixed([5.0, 0.0, 1.0], [0.0, 0.0, 1.0]), Some(&o)).unwrap();
     assert_eq!(pixel(&r, 368, 288), ZMP_RGB);
     for (x, y) in [(368 + 5, 288), (368 - 5, 288), (368, 288 + 5), (368, 288 - 5)] {
-        assert_ne!(pixel(&r, x, y), ZMP_RGB, "the marker is 4 px wide around (368, 288), not at ({x}, {y})");
+        assert_ne!(pixel(&r, x, y), ZMP_RGB, "the marker is 3 px in radius around (368, 288), not at ({x}, {y})");
     }
     // The floor's depth: the ray through the centre of row 288, 48.5 px below the
     // principal point, descends 48.5 / 240 m per metre of depth and meets z = 0 at

@@ -24,9 +24,10 @@ pub enum Camera {
 }
 
 impl Default for Camera {
-    /// The tracking camera in front of the robot, to its left: azimuth 30°, elevation 15°, 3 m.
+    /// The tracking camera on the robot's left, a little to the front (a wall or table ahead stays
+    /// out of the line of sight): azimuth 75°, elevation 15°, 3 m.
     fn default() -> Self {
-        Camera::Track { azimuth: 30.0, elevation: 15.0, distance: 3.0 }
+        Camera::Track { azimuth: 75.0, elevation: 15.0, distance: 3.0 }
     }
 }
 

@@ -5,9 +5,9 @@
 //! ([`floor`]); the robot's collision primitives and the scene's static surfaces,
 //! tessellated ([`primitive`]), lit by one directional light (Lambert + ambient, Gouraud
 //! interpolated), clipped at the near plane, projected by the camera ([`camera`]) and
-//! z-buffered ([`raster`]); then the overlays ([`overlay`]) over everything: contact
-//! force arrows (`scale` m/N, 1 mm/N by default), the CoM and ZMP projected on the
-//! floor, the support polygon.
+//! z-buffered ([`raster`]); then the overlays ([`overlay`]) over everything, in this
+//! order: contact force arrows (`force_scale` m/N, 1 mm/N by default), the support
+//! polygon, the CoM and the ZMP projected on the floor.
 //!
 //! The [`Renderer`] owns the framebuffer, the depth buffer and the triangle buffer and
 //! reuses them: after the first frame a render allocates nothing. Mesh collision shapes
@@ -230,21 +230,22 @@ impl Renderer {
         }
     }
 
-    /// Support polygon, CoM and ZMP markers (at the floor height `z`), then the contact arrows.
+    /// The contact arrows, then the support polygon and the CoM and ZMP markers (at the floor
+    /// height `z`) over them.
     fn draw_overlay(&mut self, view: &View, o: &Overlay, z: f64, contacts: &[LinkContact]) {
         convex_hull(&o.support, &mut self.sorted, &mut self.hull);
         let mut paint = Painter { fb: &mut self.fb, view, near: self.settings.near };
+        if o.contact_forces {
+            self.arrows = paint.contact_arrows(contacts, self.settings.force_scale, self.settings.force_threshold);
+        }
         paint.polygon(&self.hull, z, SUPPORT_RGB);
         if let Some(c) = o.com {
             let (c, g) = (Vector3::from(c), Vector3::new(c[0], c[1], z));
             paint.segment(&c, &g, 1.0, COM_RGB);
-            paint.marker(&g, 5.0, COM_RGB);
+            paint.marker(&g, 6.0, COM_RGB);
         }
         if let Some(p) = o.zmp {
-            paint.marker(&Vector3::new(p[0], p[1], z), 4.0, ZMP_RGB);
-        }
-        if o.contact_forces {
-            self.arrows = paint.contact_arrows(contacts, self.settings.force_scale, self.settings.force_threshold);
+            paint.marker(&Vector3::new(p[0], p[1], z), 3.0, ZMP_RGB);
         }
     }
 }

@@ -20,10 +20,11 @@ pub const ZMP_RGB: [u8; 3] = [40, 110, 255];
 /// What to draw over the scene. The caller (e.g. the episode) passes the controller's values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Overlay {
-    /// Whole-body centre of mass (world); marked at its projection on the floor, with a
-    /// plumb line from the CoM down to it.
+    /// Whole-body centre of mass (world); marked at its projection on the floor (a disc
+    /// of 6 px radius), with a plumb line from the CoM down to it.
     pub com: Option<[f64; 3]>,
-    /// Zero-moment point (world); marked at its projection on the floor.
+    /// Zero-moment point (world); marked at its projection on the floor (a disc of 3 px
+    /// radius, drawn over the CoM's).
     pub zmp: Option<[f64; 3]>,
     /// Contact points of the supporting feet (world); their convex hull in the floor plane
     /// is drawn as the support polygon.
