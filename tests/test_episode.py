@@ -108,3 +108,15 @@ def test_reset_with_a_scene_text_and_its_surfaces(model):
     assert [s["name"] for s in ep.surfaces()] == ["floor", "wall[0]"]
     ep.reset()
     assert ep.step(20)["status"] == "running"
+
+
+def test_armature_keyword(model):
+    ep = contactgym.Episode(model, control_dt=0.01, physics_dt=0.005, armature=1e-3, self_collisions=False, forces_first=True)
+    ep.step(10)
+    ep.push("chest", [150.0, 0.0, 0.0], duration=0.2)
+    out = ep.step(200)
+    assert out["status"] == "running"
+    with pytest.raises(ValueError, match="armature"):
+        contactgym.Episode(model, armature=-1.0)
+    with pytest.raises(ValueError, match="armature"):
+        contactgym.Episode(model, armature=float("nan"))

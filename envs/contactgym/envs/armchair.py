@@ -85,6 +85,8 @@ class ArmchairEnv(ContactEnv):
         super().reset(seed=seed)
         self.params = self._draw_params(options)
         self._start(self._scene(self.params), settle=0.3)
+        for h in HANDS:
+            self._hands[h]["target"] = self._armrest_target(h)[0]
         self._lowering = False
         self._seated = False
         self._gaze: int | None = None

@@ -9,7 +9,8 @@ Rates: the decision rate is ``decision_hz`` (10 Hz by default). The closed loop
 runs at ``control_dt`` = 10 ms with ``physics_dt`` = 5 ms (two rapier steps per
 tick, torques held): about 10x faster than the simulator's validated 2 ms / 1 ms
 default, at the price of a coarser controller/simulator agreement (reported in
-``info["consistency"]``). Self-collisions are off (the controller does not avoid
+``info["consistency"]``). The joints have a rotor inertia (armature, the same in
+the simulator and the controller). Self-collisions are off (the controller does not avoid
 them) and the contact-force level comes before the non-motion level
 (``forces_first``) so that a robot that tips over is driven with physical
 contact forces.
@@ -91,7 +92,8 @@ class ContactEnv(gym.Env):
     19-22       4     contact flags: left foot, right foot, left hand, right hand
     23-26       4     the same contacts' normal forces (controller), / m g
     27          1     robustness criterion (VI-C), / m g, clipped
-    28-29       2     left / right hand to its target, m (0 without a target)
+    28-29       2     left / right hand to its target (the environment's
+                      contact point for that hand), m; 0 without a target
     30-31       2     left / right hand option phase: idle 0, approach 1/3,
                       normal 2/3, in contact 1
     32          1     episode time / time limit
@@ -100,6 +102,10 @@ class ContactEnv(gym.Env):
 
     metadata: dict[str, Any] = {"render_modes": [], "render_fps": 10}
     OBS_SIZE = 33
+    #: Rotor inertia per joint, ``armature * effort limit`` (kg m^2), in the simulator
+    #: and the controller alike: geared joints of an HRP-2-class robot; it keeps the
+    #: light distal links stable at the 5 ms physics step through falls and impacts.
+    armature = 1e-3
 
     #: Links allowed to touch the scene (others touching with more than
     #: ``forbidden_force`` N end the episode as a fall).
@@ -141,6 +147,7 @@ class ContactEnv(gym.Env):
             record=True,
             self_collisions=False,
             forces_first=True,
+            armature=self.armature,
         )
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(self.OBS_SIZE,), dtype=np.float32)
         self.action_space = spaces.Discrete(len(self.ACTIONS))
@@ -230,7 +237,6 @@ class ContactEnv(gym.Env):
             h["option"] = None
         if HAND_CONTACTS[hand] in self._episode.contact_names:
             self._episode.start_option("release", contact=HAND_CONTACTS[hand], timeout=1.0)
-        h["target"] = None
 
     def _hand_phase(self, hand: str) -> str:
         if HAND_CONTACTS[hand] in self._episode.contact_names:

@@ -85,6 +85,7 @@ class SwingEnv(ContactEnv):
         ep.step(int(round(0.3 / ep.control_dt)))
         ep.clear_records()
         self._t0 = ep.time
+        self._hands["right"]["target"] = self._table_point()
         self._errors: list[float] = []
         f = self._features()
         return self._observe(f), self._info(f, head_error=0.0, fall=None, params=dict(self.params))

@@ -37,18 +37,23 @@ class WallReachEnv(ContactEnv):
     ===  ===========================  ========================================
 
     A reach goes to the wall point at the hand's lateral offset (+-0.25 m) and
-    ``hand_height``; the contact (5 x 5 cm, mu 0.7) is made when the simulator
-    detects the touch.
+    ``hand_height``, through a point 5 cm off the wall; the contact (5 x 5 cm,
+    mu 0.7) is made when the simulator detects the touch. The first reach
+    removes the CoM and chest tasks (the paper's experiment C does not control
+    the CoM): from then on the robot leans on the wall or falls. A reach takes
+    about 0.5-0.8 s to the wall, so it must start as the push begins; walls
+    beyond about 1.25 m are out of reach.
 
     **Observation**: see :class:`contactgym.envs.base.ContactEnv` (33 entries);
-    the hand targets are the wall points above.
+    the hand targets are the wall points above, set from the start of the
+    episode, so the hand-to-target distances tell how far the wall is.
 
     **Reward**: ``+10`` on success, ``-10`` on a fall, ``-0.5`` per contact made,
     ``-0.01 * mean((tau / 100 N m)^2)`` per step (effort).
 
     **Success** (terminated): after the push, the CoM speed stays below 0.05 m/s
     for 0.5 s with both feet on the floor. **Fall** (terminated): the pelvis below
-    0.55 m, a link other than the feet and hands touching, the simulation ending
+    0.25 m, a link other than the feet and hands touching, the simulation ending
     (diverged, non-finite torques) or the controller infeasible for 0.5 s.
     **Truncated**: the time limit (4 s = 40 steps at 10 Hz, by ``gymnasium.make``).
 
@@ -62,13 +67,19 @@ class WallReachEnv(ContactEnv):
 
     ACTIONS = ("wait", "reach_left", "reach_right", "reach_both", "release")
     RANGES = {
-        "push_force": (40.0, 220.0),
-        "wall_distance": (0.8, 1.2),
+        "push_force": (100.0, 260.0),
+        "wall_distance": (0.8, 1.3),
         "wall_height": (1.6, 2.2),
         "wall_yaw": (-5.0, 5.0),
     }
     push_duration = 0.2
     hand_height = 1.15
+    approach = 0.05
+    #: A reach gives up balancing on the feet: as in the paper's experiment C the
+    #: CoM is no longer controlled (and the chest no longer held upright), so the
+    #: robot leans into the wall with its hands.
+    released_tasks = ("com", "chest")
+    min_pelvis_height = 0.25
     calm_speed = 0.05
     calm_time = 0.5
 
@@ -91,6 +102,8 @@ class WallReachEnv(ContactEnv):
         super().reset(seed=seed)
         self.params = self._draw_params(options)
         self._start(self._scene(self.params), settle=0.3)
+        for h in HANDS:
+            self._hands[h]["target"] = self._hand_target(h)[0]
         self._episode.push("chest", [self.params["push_force"], 0.0, 0.0], duration=self.push_duration)
         self._calm = 0.0
         self._contacts_made = 0
@@ -108,9 +121,12 @@ class WallReachEnv(ContactEnv):
             # hand is busy or a release with nothing to release changes nothing.
             a = 0
         hands = {1: ("left",), 2: ("right",), 3: ("left", "right")}.get(a, ())
+        for task in self.released_tasks if hands else ():
+            if task in self._episode.task_names:
+                self._episode.remove_task(task)
         for h in hands:
             p, r = self._hand_target(h)
-            self._reach(h, p, r)
+            self._reach(h, p, r, approach=self.approach)
         if a == 4:
             for h in HANDS:
                 self._release(h)

@@ -87,6 +87,12 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
 /// returns a dict (state, status, option events, consistency of the step's ticks).
 /// ``records()`` gives every tick's diagnostics as numpy arrays. The controller's API
 /// (``add_task``, ``add_contact``, ``start_option``...) is ``contactgym.Controller``'s.
+///
+/// Other keywords: ``seed`` (a sample of the scene's ranges), ``substeps`` (rapier
+/// solver substeps), ``failed_ticks`` (consecutive non-ok controller ticks that end
+/// the episode), ``record``/``record_vectors``, ``self_collisions``, ``forces_first``
+/// (the contact-force level above the non-motion level), ``armature=k`` (every joint a
+/// rotor inertia ``k * effort_limit`` kg m^2, in the simulator and the controller; 0 = none).
 #[pyclass(name = "Episode", module = "contactgym._core", unsendable)]
 pub struct PyEpisode {
     pub(crate) ep: Episode,
@@ -96,7 +102,7 @@ pub struct PyEpisode {
 impl PyEpisode {
     #[new]
     #[pyo3(signature = (model, scene_path = None, control_dt = 2e-3, physics_dt = 1e-3, seed = None, substeps = 1,
-        failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false))]
+        failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false, armature = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &PyModel,
@@ -110,7 +116,12 @@ impl PyEpisode {
         record_vectors: bool,
         self_collisions: bool,
         forces_first: bool,
+        armature: f64,
     ) -> PyResult<Self> {
+        if !(armature.is_finite() && armature >= 0.0) {
+            return Err(PyValueError::new_err(format!("armature must be finite and >= 0 (got {armature})")));
+        }
+        let armature = if armature > 0.0 { contactgym_control::effort_scaled_armature(&model.model, armature) } else { Vec::new() };
         let scene = match &scene_path {
             Some(p) => Scene::from_file(p).map_err(sim_err)?,
             None => Scene::flat_floor(0.8),
@@ -118,7 +129,7 @@ impl PyEpisode {
         let params = EpisodeParams {
             control_dt,
             physics_dt,
-            sim: SimParams { substeps, self_collisions, ..SimParams::default() },
+            sim: SimParams { substeps, self_collisions, armature, ..SimParams::default() },
             controller: ControllerParams { forces_first, ..ControllerParams::default() },
             failed_ticks,
             record,
