@@ -123,3 +123,16 @@ def test_eval_runs_the_agents_evaluation(tmp_path):
     proc = cli("eval", "--baselines", "never_reach", "--episodes", "1", "--workers", "1", "--out", str(out))
     assert "never_reach" in proc.stdout
     assert json.loads(out.read_text())["agents"]["never_reach"]["falls"] in (0, 1)
+
+
+def test_demo_writes_a_video(tmp_path):
+    out = tmp_path / "demo.gif"
+    proc = cli("demo", "--policy", "never_reach", "--video", str(out), "--size", "96x72",
+               "--reset-option", "push_force=100")
+    assert "frames written" in proc.stdout and out.stat().st_size > 1000
+    import imageio.v2 as imageio
+
+    frames = imageio.mimread(out)
+    assert len(frames) >= 2 and frames[0].shape[:2] == (72, 96)
+    bad = cli("demo", "--policy", "no_such_policy", "--video", str(out), check=False)
+    assert bad.returncode == 2 and "neither a baseline" in bad.stderr

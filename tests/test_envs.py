@@ -166,3 +166,21 @@ def test_geometry():
     # Capture point of a pendulum at 0.81 m height: omega = sqrt(9.81 / 0.81).
     cp = capture_point(np.array([0.0, 0.0, 0.81]), np.array([0.35, 0.0, 0.0]))
     assert cp[0] == pytest.approx(0.35 / np.sqrt(9.81 / 0.81))
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_rgb_array_rendering(env_id):
+    from gymnasium.utils.env_checker import check_env as gym_check
+
+    env = gym.make(env_id, render_mode="rgb_array", render_size=(160, 120))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check(env.unwrapped)
+    env.reset(seed=0)
+    a = env.render()
+    assert a.shape == (120, 160, 3) and a.dtype == np.uint8
+    env.step(0)
+    assert not np.array_equal(a, env.render()) or env_id.endswith("Armchair-v0")
+    plain = gym.make(env_id).unwrapped
+    plain.reset(seed=0)
+    assert plain.render() is None

@@ -100,7 +100,7 @@ class ContactEnv(gym.Env):
     ==========  ====  ==========================================================
     """
 
-    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 10}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10}
     OBS_SIZE = 33
     #: Rotor inertia per joint, ``armature * effort limit`` (kg m^2), in the simulator
     #: and the controller alike: geared joints of an HRP-2-class robot; it keeps the
@@ -119,6 +119,7 @@ class ContactEnv(gym.Env):
         time_limit: float = 4.0,
         timing: bool = False,
         render_mode: str | None = None,
+        render_size: tuple[int, int] = (640, 480),
     ):
         super().__init__()
         if not (math.isfinite(decision_hz) and decision_hz > 0):
@@ -130,9 +131,11 @@ class ContactEnv(gym.Env):
             raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self._init_kwargs = dict(
             decision_hz=decision_hz, control_dt=control_dt, physics_dt=physics_dt, time_limit=time_limit, timing=timing,
-            render_mode=render_mode,
+            render_mode=render_mode, render_size=tuple(render_size),
         )
         self.timing = bool(timing)
+        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self._renderer: _core.Renderer | None = None
         self.render_mode = render_mode
         self.decision_hz = float(decision_hz)
         self.ticks_per_decision = int(round(ticks))
@@ -387,7 +390,22 @@ class ContactEnv(gym.Env):
         )
 
     # ------------------------------------------------------------ gym API
+    def render(self):
+        """With ``render_mode="rgb_array"``: the current frame, ``(H, W, 3)`` uint8,
+        from the Rust rasterizer (a camera tracking the robot from the side;
+        contact force arrows, CoM and ZMP on the floor, the support polygon).
+        ``None`` without a render mode."""
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            self._renderer = _core.Renderer(*self.render_size)
+        return self._renderer.render_episode(self._episode, camera="track", **self.camera)
+
+    #: Tracking-camera placement of :meth:`render` (degrees, metres).
+    camera: dict[str, float] = {"azimuth": 75.0, "elevation": 15.0, "distance": 3.0}
+
     def close(self):
-        """Releases the closed loop; safe to call more than once."""
+        """Releases the renderer and ends the episode; safe to call more than once."""
+        self._renderer = None
         self._closed = True
         self._needs_reset = True
