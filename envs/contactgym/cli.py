@@ -32,6 +32,10 @@ factor) and ``envs`` one agent step of each environment (``env.step``, with
     Plays one episode headless with the renderer and writes the video (one
     frame per decision).
 
+``contactgym report [--out DIR] [--quick]``
+    Runs seed 002's experiments A (swing), B (armchair), C (reach the wall) as
+    scripted option sequences and writes PNG figures and ``report.md``.
+
 ``MODEL`` is ``humanoid`` (this project's ``models/humanoid/humanoid.urdf``),
 ``talos_reduced`` (from the ``example-robot-data`` package, if installed), or a
 path to a URDF file.
@@ -379,7 +383,20 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--fps", type=float, default=None, help="video frame rate (default: the decision rate)")
     demo.add_argument("--reset-option", action="append", default=[], metavar="KEY=VALUE", help="a reset option (repeatable)")
     demo.set_defaults(func=cmd_demo)
+
+    rep = sub.add_parser("report", help="run the papers' experiments A, B, C; write figures and report.md")
+    rep.add_argument("--out", type=Path, default=Path("runs/report"), help="output directory (default runs/report)")
+    rep.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
+    rep.set_defaults(func=cmd_report)
     return parser
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from contactgym.report import run_report
+
+    run_report(args.out, quick=args.quick)
+    print(f"report written to {args.out / 'report.md'}")
+    return 0
 
 
 def _demo_policy(spec: str, algo: str | None):

@@ -1,0 +1,291 @@
+"""``contactgym report``: the experiments of seed 002 (Saab et al., section VII)
+as scripted runs of the controller options in the closed loop, with figures
+(PNG, matplotlib) and one Markdown report giving our numbers beside the
+paper's.
+
+* **A, swing** (VII-B): the head tracks ``x_c + 5 cm sin(2 pi f t)`` (gain 250)
+  on 4 cm support squares under the ankles, cases 2pt-low (0.3 Hz), 2pt-medium
+  (0.56 Hz), 3pt-medium and 3pt-high (0.56 / 0.9 Hz with the right-gripper
+  contact on a table). Figures: ZMP x against time (paper Fig. 4) and the
+  controller's computation time per tick (Fig. 6).
+* **B, armchair** (VII-C): look left and grasp the left armrest from 10 cm
+  above, the same on the right, then lower the pelvis to the seat. Figures:
+  normalized joint positions, vertical forces, CoM, robustness (Figs. 9-12).
+* **C, reach the wall** (VII-D): a forward push throws the chest forward; with
+  and without both grippers reaching the wall 1 m ahead through a point along
+  its normal. Figures: CoM x with the feet's support band, robustness, vertical
+  and tangent forces (Figs. 16-18).
+
+Each experiment runs through the same environments as the agents (control
+10 ms, physics 5 ms; see :mod:`contactgym.envs.base`), so its numbers are the
+ones an agent sees. ``quick=True`` shortens every run (for tests).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from contactgym.envs import ArmchairEnv, SwingEnv, WallReachEnv
+from contactgym.envs.base import FOOT_LINKS, contact_slot
+
+#: The paper's figures quoted beside ours (seed 002, section VII).
+PAPER = {
+    "tick_ms": 20.0,  # "around 20 ms per control cycle on a typical 30-DOF robot"
+}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+# ---------------------------------------------------------------- A: swing
+SWING_CASES = (("2pt-low", 0.3, False), ("2pt-medium", 0.56, False), ("3pt-medium", 0.56, True), ("3pt-high", 0.9, True))
+
+
+def run_swing(duration: float, seed: int = 0) -> dict:
+    """Experiment A: per case, the ZMP trace, its saturation share (ticks with the
+    ZMP within 0.5 mm of the 4 cm square's front or back edge, after the first
+    2 s or once the hand contact is made) and the controller's tick times."""
+    out = {}
+    for name, freq, hand in SWING_CASES:
+        env = SwingEnv(time_limit=duration + 3.0)
+        env.reset(seed=seed, options={"frequency": freq, "amplitude": 0.05})
+        ankle = env.model.frame_placement(env.episode.q, "l_sole")[1][0]
+        steps = int(round(duration * env.decision_hz))
+        fall = None
+        touch_time = None
+        for k in range(steps):
+            _, _, term, _, info = env.step(1 if (hand and k == 0) else 0)
+            if hand and touch_time is None and "r_hand" in info["contacts"]:
+                touch_time = info["time"]
+            if term:
+                fall = info["fall"]
+                break
+        rec = env.episode.records()
+        t = rec["time"] - rec["time"][0]
+        start = max(2.0, (touch_time or 0.0) + 0.5)
+        valid = rec["zmp_valid"]
+        zx = np.where(valid, rec["zmp_pred"][:, 0] - ankle, np.nan)
+        window = valid & (t >= start)
+        half = 0.5 * env.support_size
+        sat = float(np.mean(np.abs(zx[window]) >= half - 5e-4)) if window.any() else float("nan")
+        out[name] = dict(
+            frequency=freq, hand=hand, t=t, zmp_x=zx, tick_us=rec["tick_time_us"].copy(), saturation=sat,
+            window_start=start, fall=fall, hand_contact_at=touch_time, half_support=half,
+        )
+        env.close()
+    return out
+
+
+def plot_swing(res: dict, out_dir: Path) -> list[str]:
+    plt = _plt()
+    fig, axes = plt.subplots(len(res), 1, figsize=(8, 2.2 * len(res)), sharex=True)
+    for ax, (name, r) in zip(axes, res.items()):
+        ax.plot(r["t"], 100 * r["zmp_x"], lw=1)
+        for s in (-1, 1):
+            ax.axhline(100 * s * r["half_support"], color="k", ls="--", lw=0.8)
+        ax.axvline(r["window_start"], color="0.6", lw=0.8)
+        ax.set_ylabel("ZMP x (cm)")
+        ax.set_title(f"{name}: {r['frequency']} Hz, saturated {100 * r['saturation']:.1f} % of ticks", fontsize=9)
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "a_zmp.png", dpi=100)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(8, 2.8))
+    for name, r in res.items():
+        ax.plot(r["t"], r["tick_us"] / 1000.0, lw=0.6, label=name)
+    ax.set_yscale("log")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("controller tick (ms)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_dir / "a_tick_time.png", dpi=100)
+    plt.close(fig)
+    return ["a_zmp.png", "a_tick_time.png"]
+
+
+# ---------------------------------------------------------------- C: wall
+def run_wall(duration: float, push: float = 220.0, distance: float = 1.0) -> dict:
+    """Experiment C: the same push with and without the two hands reaching at once;
+    per decision the CoM, the robustness, the feet's and hands' vertical and
+    tangent forces (controller), and the times the CoM leaves the feet's support
+    and balance is restored."""
+    out = {}
+    for name, action in (("without hands", 0), ("with both hands", 3)):
+        env = WallReachEnv(time_limit=duration + 1.0)
+        env.reset(seed=0, options={"push_force": push, "wall_distance": distance, "wall_yaw": 0.0, "wall_height": 2.0})
+        toe = max(env.model.frame_placement(env.episode.q, f"{s}_sole")[1][0] for s in "lr") + 0.1
+        heel = toe - 0.22
+        rows = []
+        info: dict = {}
+        for k in range(int(round(duration * env.decision_hz))):
+            _, _, term, _, info = env.step(action if k == 0 else 0)
+            ctrl = env.episode.last_control()
+            forces = {"feet": [0.0, 0.0], "hands": [0.0, 0.0]}
+            for n, w in zip(ctrl.contact_names, ctrl.contact_wrenches):
+                slot = contact_slot(n)
+                key = "feet" if slot in (0, 1) else "hands"
+                forces[key][0] += w[2]
+                forces[key][1] += math.hypot(w[0], w[1])
+            com = env.model.com(env.episode.q)
+            rows.append((info["time"], com[0], ctrl.robustness, *forces["feet"], *forces["hands"]))
+            if term:
+                break
+        a = np.array(rows)
+        leaves = next((r[0] for r in rows if r[1] > toe), None)
+        out[name] = dict(
+            data=a, toe=toe, heel=heel, success=bool(info.get("success")), fall=info.get("fall"),
+            leaves_support=leaves, restored=info["time"] if info.get("success") else None,
+            touches=sum(info.get("touches", {}).values()),
+        )
+        env.close()
+    return out
+
+
+def plot_wall(res: dict, out_dir: Path) -> list[str]:
+    plt = _plt()
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for name, r in res.items():
+        d = r["data"]
+        axes[0].plot(d[:, 0], d[:, 1], label=name)
+        axes[1].plot(d[:, 0], d[:, 2], label=name)
+        if name == "with both hands":
+            axes[2].plot(d[:, 0], d[:, 3], label="feet vertical")
+            axes[2].plot(d[:, 0], d[:, 4], label="feet tangent")
+            axes[2].plot(d[:, 0], d[:, 5], label="hands along x (wall normal)")
+            axes[2].plot(d[:, 0], d[:, 6], label="hands tangent (x-y)")
+    r = next(iter(res.values()))
+    axes[0].axhspan(r["heel"], r["toe"], color="0.85", label="feet support")
+    axes[0].set_ylabel("CoM x (m)")
+    axes[1].set_ylabel("robustness (VI-C)")
+    axes[2].set_ylabel("force (N)")
+    axes[2].set_xlabel("time (s)")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_dir / "c_wall.png", dpi=100)
+    plt.close(fig)
+    return ["c_wall.png"]
+
+
+# ---------------------------------------------------------------- B: armchair
+def run_armchair(duration: float) -> dict:
+    """Experiment B: grasp left (gaze first), grasp right, lower the pelvis; per
+    decision the joint positions (normalized by their range over the run), the vertical force on feet, hands
+    and seat, the CoM and the robustness."""
+    env = ArmchairEnv(time_limit=duration + 1.0)
+    env.reset(seed=0, options={"chair_x": -0.35, "chair_y": 0.0, "chair_yaw": 0.0})
+    plan = {0: 1, int(2.0 * env.decision_hz): 2, int(4.0 * env.decision_hz): 3}
+    rows, qs = [], []
+    info: dict = {}
+    for k in range(int(round(duration * env.decision_hz))):
+        _, _, term, _, info = env.step(plan.get(k, 0))
+        lf = dict(env.episode.link_forces())
+        feet = sum(lf.get(l, 0.0) for l in FOOT_LINKS)
+        hands = sum(v for l, v in lf.items() if "wrist" in l or "gripper" in l)
+        seat = lf.get("base_link", 0.0)
+        com = env.model.com(env.episode.q)
+        rows.append((info["time"], feet, hands, seat, *com, env.episode.last_control().robustness))
+        qs.append(np.array(env.episode.q[7:]))
+        if term:
+            break
+    env.close()
+    return dict(data=np.array(rows), q=np.array(qs), success=bool(info.get("success")), fall=info.get("fall"),
+                shares=info.get("weight_shares", {}), seated=info.get("seated", False))
+
+
+def plot_armchair(res: dict, out_dir: Path) -> list[str]:
+    plt = _plt()
+    d = res["data"]
+    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
+    q = res["q"]
+    span = np.ptp(q, axis=0)
+    qn = (q - q.min(axis=0)) / np.where(span > 1e-9, span, 1.0)
+    axes[0].plot(d[:, 0], qn, lw=0.7)
+    axes[0].set_ylabel("joints (normalized)")
+    for k, label in ((1, "feet"), (2, "hands"), (3, "seat")):
+        axes[1].plot(d[:, 0], d[:, k], label=label)
+    axes[1].set_ylabel("vertical force (N)")
+    axes[1].legend(fontsize=7)
+    for k, label in ((4, "x"), (5, "y"), (6, "z")):
+        axes[2].plot(d[:, 0], d[:, k], label=label)
+    axes[2].set_ylabel("CoM (m)")
+    axes[2].legend(fontsize=7)
+    axes[3].plot(d[:, 0], d[:, 7])
+    axes[3].set_ylabel("robustness")
+    axes[3].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "b_armchair.png", dpi=100)
+    plt.close(fig)
+    return ["b_armchair.png"]
+
+
+# ---------------------------------------------------------------- the report
+def _fmt(x, unit="s", nd=2):
+    return "never" if x is None else f"{x:.{nd}f} {unit}"
+
+
+def run_report(out_dir: Path, quick: bool = False) -> dict:
+    """Runs the three experiments, writes the figures and ``report.md`` into
+    ``out_dir``; returns the numbers."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    swing = run_swing(4.0 if quick else 10.0)
+    wall = run_wall(2.0 if quick else 4.0)
+    chair = run_armchair(3.0 if quick else 8.0)
+    figs = plot_swing(swing, out_dir) + plot_wall(wall, out_dir) + plot_armchair(chair, out_dir)
+    ticks = np.concatenate([r["tick_us"] for r in swing.values()])
+    lines = [
+        "# contactgym: the experiments of Saab et al. (seed 002, section VII)",
+        "",
+        "Generated by `contactgym report` (control 10 ms, physics 5 ms, rapier; the same",
+        f"closed loop as the environments). Wall time {time.perf_counter() - t0:.0f} s.",
+        "",
+        "## A. Swing (Figs. 4 and 6)",
+        "",
+        "| case | frequency | hand contact at | ZMP saturated (share of ticks) | fall |",
+        "|---|---|---|---|---|",
+    ]
+    for name, r in swing.items():
+        lines.append(
+            f"| {name} | {r['frequency']} Hz | {_fmt(r['hand_contact_at'])} | {100 * r['saturation']:.1f} % | {r['fall'] or 'no'} |"
+        )
+    lines += [
+        "",
+        "The paper: no saturation at 0.3 Hz, saturation at 0.56 Hz, removed by the third contact.",
+        "",
+        f"Controller time per tick over these runs: median {np.median(ticks) / 1000:.3f} ms, "
+        f"mean {np.mean(ticks) / 1000:.3f} ms, p99 {np.percentile(ticks, 99) / 1000:.2f} ms "
+        f"(the paper: about {PAPER['tick_ms']:.0f} ms).",
+        "",
+        "![ZMP](a_zmp.png)",
+        "![tick time](a_tick_time.png)",
+        "",
+        "## B. Armchair (Figs. 9-12)",
+        "",
+        f"Outcome: {'seated' if chair['success'] else 'not seated'}; fall: {chair['fall'] or 'no'}; "
+        "weight shares at the end: "
+        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in chair["shares"].items()),
+        "",
+        "![armchair](b_armchair.png)",
+        "",
+        "## C. Reach the wall (Figs. 16-18)",
+        "",
+        "| run | CoM leaves the feet's support | balance restored | hand touches | fall |",
+        "|---|---|---|---|---|",
+    ]
+    for name, r in wall.items():
+        lines.append(f"| {name} | {_fmt(r['leaves_support'])} | {_fmt(r['restored'])} | {r['touches']} | {r['fall'] or 'no'} |")
+    lines += ["", "![wall](c_wall.png)", ""]
+    (out_dir / "report.md").write_text("\n".join(lines))
+    return dict(swing=swing, wall=wall, armchair=chair, figures=figs)
