@@ -27,6 +27,14 @@ const LINE_HALF_WIDTH: f64 = 0.01;
 /// Fog distance `D`, m.
 const FOG: f64 = 25.0;
 
+/// `(floor(u), u - floor(u))` by integer conversion (no libm call; `u` within `i64`).
+#[inline]
+fn split(u: f64) -> (i64, f64) {
+    let i = u as i64;
+    let i = if (i as f64) > u { i - 1 } else { i };
+    (i, u - i as f64)
+}
+
 /// Fills every pixel with the sky or, where its ray meets the floor at height `floor`
 /// (if any), the floor, and sets the inverse depth (`1/t` on the floor, 0 on the sky).
 pub fn draw(fb: &mut Framebuffer, view: &View, floor: Option<f64>, light: &Light) {
@@ -46,12 +54,14 @@ pub fn draw(fb: &mut Framebuffer, view: &View, floor: Option<f64>, light: &Light
                 let py = view.eye.y + t * d.y;
                 let d2 = d.norm_squared();
                 let footprint = (t * d2 / (view.focal * d.z.abs())).max(1e-6);
-                let cover = |u: f64| {
-                    let dist = (u - u.round()).abs();
+                let (ix, fx) = split(px);
+                let (iy, fy) = split(py);
+                let cover = |frac: f64| {
+                    let dist = frac.min(1.0 - frac);
                     ((LINE_HALF_WIDTH + 0.5 * footprint - dist) / footprint).clamp(0.0, (2.0 * LINE_HALF_WIDTH / footprint).min(1.0))
                 };
-                let line = cover(px).max(cover(py)) as f32;
-                let odd = (px.floor() as i64 + py.floor() as i64) & 1 == 1;
+                let line = cover(fx).max(cover(fy)) as f32;
+                let odd = (ix + iy) & 1 == 1;
                 // Tiles fade to their mean as the footprint reaches a tile.
                 let contrast = (1.0 - footprint).clamp(0.0, 1.0) as f32;
                 let fog = (t * t / (t * t + FOG * FOG)) as f32;
