@@ -2,7 +2,7 @@
 # n_timesteps is the default budget of `agents/train.py` (override with --timesteps).
 contactgym/WallReach-v0:
   n_envs: 2
-  n_timesteps: 12000
+  n_timesteps: 16000     # ~13 min at ~21 agent steps/s (2 envs) on the 2-core machine
   policy: MlpPolicy
   n_steps: 256           # per env: 512 transitions per update
   batch_size: 128
