@@ -53,14 +53,16 @@ SWING_CASES = (("2pt-low", 0.3, False), ("2pt-medium", 0.56, False), ("3pt-mediu
 
 def run_swing(duration: float, seed: int = 0) -> dict:
     """Experiment A: per case, the ZMP trace, its saturation share (ticks with the
-    ZMP within 0.5 mm of the 4 cm square's front or back edge, after the first
-    2 s or once the hand contact is made) and the controller's tick times."""
+    ZMP within 0.5 mm of the 4 cm square's front or back edge, from 2 s after the
+    swing starts) and the controller's tick times. With the hand, the contact is
+    made during 3 s before the swing starts."""
     out = {}
     for name, freq, hand in SWING_CASES:
-        env = SwingEnv(time_limit=duration + 3.0)
-        env.reset(seed=seed, options={"frequency": freq, "amplitude": 0.05})
+        lead = 3.0 if hand else 0.0  # the hand contact is made before the swing starts
+        env = SwingEnv(time_limit=duration + lead + 3.0)
+        env.reset(seed=seed, options={"frequency": freq, "amplitude": 0.05, "swing_start": lead})
         ankle = env.model.frame_placement(env.episode.q, "l_sole")[1][0]
-        steps = int(round(duration * env.decision_hz))
+        steps = int(round((duration + lead) * env.decision_hz))
         fall = None
         touch_time = None
         for k in range(steps):
@@ -72,7 +74,7 @@ def run_swing(duration: float, seed: int = 0) -> dict:
                 break
         rec = env.episode.records()
         t = rec["time"] - rec["time"][0]
-        start = max(2.0, (touch_time or 0.0) + 0.5)
+        start = lead + 2.0
         valid = rec["zmp_valid"]
         zx = np.where(valid, rec["zmp_pred"][:, 0] - ankle, np.nan)
         window = valid & (t >= start)
@@ -257,12 +259,15 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
         "|---|---|---|---|---|",
     ]
     for name, r in swing.items():
-        lines.append(
-            f"| {name} | {r['frequency']} Hz | {_fmt(r['hand_contact_at'])} | {100 * r['saturation']:.1f} % | {r['fall'] or 'no'} |"
-        )
+        sat = "n/a (contacts not coplanar)" if math.isnan(r["saturation"]) else f"{100 * r['saturation']:.1f} %"
+        lines.append(f"| {name} | {r['frequency']} Hz | {_fmt(r['hand_contact_at'])} | {sat} | {r['fall'] or 'no'} |")
     lines += [
         "",
         "The paper: no saturation at 0.3 Hz, saturation at 0.56 Hz, removed by the third contact.",
+        "Here the standing stack's CoM task (priority 10, above the head task) keeps the CoM still,",
+        "so the head swing moves the ZMP little and the 0.56 Hz saturation is not reproduced; with the",
+        "hand on the table the contacts are not coplanar and the ZMP is not defined (see the",
+        "robustness criterion instead).",
         "",
         f"Controller time per tick over these runs: median {np.median(ticks) / 1000:.3f} ms, "
         f"mean {np.mean(ticks) / 1000:.3f} ms, p99 {np.percentile(ticks, 99) / 1000:.2f} ms "

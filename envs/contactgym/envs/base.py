@@ -184,11 +184,21 @@ class ContactEnv(gym.Env):
     #: Episode parameters and their sampling ranges (subclasses), drawn at reset.
     RANGES: dict[str, tuple[float, float]] = {}
 
+    #: Reset options that are not drawn: ``name -> ((low, high), default)``.
+    SETTINGS: dict[str, tuple[tuple[float, float], float]] = {}
+
     def _draw_params(self, options: dict | None) -> dict[str, float]:
         """The episode's parameters: those fixed by ``options`` (validated), the
-        others drawn uniformly in ``RANGES`` from ``self.np_random``."""
-        fixed = self._check_options(options, dict(self.RANGES))
-        return {k: fixed.get(k, float(self.np_random.uniform(*rng))) for k, rng in self.RANGES.items()}
+        others drawn uniformly in ``RANGES`` from ``self.np_random`` (``SETTINGS``
+        take their default)."""
+        allowed = {**self.RANGES, **{k: rng for k, (rng, _) in self.SETTINGS.items()}}
+        fixed = self._check_options(options, allowed)
+        # Every range is drawn, fixed or not, so that fixing one parameter does not
+        # change the others' draws for the same seed.
+        drawn = {k: float(self.np_random.uniform(*rng)) for k, rng in self.RANGES.items()}
+        params = {k: fixed.get(k, v) for k, v in drawn.items()}
+        params.update({k: fixed.get(k, default) for k, (_, default) in self.SETTINGS.items()})
+        return params
 
     def _check_options(self, options: dict | None, allowed: dict[str, tuple[float, float] | None]) -> dict:
         """Validates ``reset(options=...)``: known keys only, finite numbers (in range

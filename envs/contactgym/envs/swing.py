@@ -26,7 +26,7 @@ class SwingEnv(ContactEnv):
     ``x_c`` = 2 cm ahead of its standing position, frequency ``f`` and amplitude
     ``A`` drawn per episode. A table top (at ``table_height``, centred at
     ``table_x``) is ahead on the robot's right, a little above and ahead of the
-    hanging right gripper, which can put its pad on it (6 cm from its edge).
+    hanging right gripper, which can put its pad on it (5 cm from its edge).
 
     **Actions** (``Discrete(3)``): 0 no change; 1 add the right-hand contact (a
     reach to the table top, 5 cm behind the edge, valid when the hand is idle);
@@ -40,16 +40,18 @@ class SwingEnv(ContactEnv):
     **Truncated**: the time limit (8 s = 80 steps at 10 Hz).
 
     **Reset options**: ``frequency`` (Hz), ``amplitude`` (m), ``table_x`` (m),
-    ``table_height`` (m).
+    ``table_height`` (m), and ``swing_start`` (s, default 0: the head holds ``x_c``
+    until then, e.g. to make the hand contact first).
     """
 
     ACTIONS = ("none", "add_hand_contact", "release")
     RANGES = {
         "frequency": (0.2, 1.0),
         "amplitude": (0.03, 0.06),
-        "table_x": (0.37, 0.41),
+        "table_x": (0.40, 0.44),
         "table_height": (0.62, 0.66),
     }
+    SETTINGS = {"swing_start": ((0.0, 10.0), 0.0)}
     support_size = 0.04
     head_gain = 250.0
     chunk_ticks = 2
@@ -59,7 +61,7 @@ class SwingEnv(ContactEnv):
 
     def _scene(self, p: dict) -> str:
         # A 40 x 40 cm top ahead on the robot's right: its inner edge 5 cm inside
-        # the right hand's line (y = -0.25), its near edge 6 cm behind the
+        # the right hand's line (y = -0.25), its near edge 5 cm behind the
         # contact point, its centre at table_x.
         return (
             'name = "swing"\n[floor]\nfriction = 0.8\n[[table]]\n'
@@ -68,8 +70,8 @@ class SwingEnv(ContactEnv):
         )
 
     def _table_point(self) -> np.ndarray:
-        """The right pad's contact point: on the top, 6 cm from its near edge."""
-        return np.array([self.params["table_x"] - 0.14, -0.25, self.params["table_height"]])
+        """The right pad's contact point: on the top, 5 cm from its near edge."""
+        return np.array([self.params["table_x"] - 0.15, -0.25, self.params["table_height"]])
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -91,6 +93,11 @@ class SwingEnv(ContactEnv):
         return self._observe(f), self._info(f, head_error=0.0, fall=None, params=dict(self.params))
 
     def _reference(self, t: float) -> tuple[float, float, float]:
+        """Head x reference, velocity, acceleration: ``x_c`` until ``swing_start``,
+        then the sinusoid."""
+        t = t - self.params["swing_start"]
+        if t < 0:
+            return self._head0, 0.0, 0.0
         w = 2.0 * math.pi * self.params["frequency"]
         a = self.params["amplitude"]
         return self._head0 + a * math.sin(w * t), a * w * math.cos(w * t), -a * w * w * math.sin(w * t)
