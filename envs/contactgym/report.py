@@ -162,9 +162,9 @@ def plot_wall(res: dict, out_dir: Path) -> list[str]:
         axes[1].plot(d[:, 0], d[:, 2], label=name)
         if name == "with both hands":
             axes[2].plot(d[:, 0], d[:, 3], label="feet vertical")
-            axes[2].plot(d[:, 0], d[:, 4], label="feet tangent")
-            axes[2].plot(d[:, 0], d[:, 5], label="hands along x (wall normal)")
-            axes[2].plot(d[:, 0], d[:, 6], label="hands tangent (x-y)")
+            axes[2].plot(d[:, 0], d[:, 4], label="feet horizontal (tangent)")
+            axes[2].plot(d[:, 0], d[:, 5], label="hands vertical (tangent to the wall)")
+            axes[2].plot(d[:, 0], d[:, 6], label="hands horizontal (mostly the wall normal)")
     r = next(iter(res.values()))
     axes[0].axhspan(r["heel"], r["toe"], color="0.85", label="feet support")
     axes[0].set_ylabel("CoM x (m)")
