@@ -136,3 +136,21 @@ def test_demo_writes_a_video(tmp_path):
     assert len(frames) >= 2 and frames[0].shape[:2] == (72, 96)
     bad = cli("demo", "--policy", "no_such_policy", "--video", str(out), check=False)
     assert bad.returncode == 2 and "neither a baseline" in bad.stderr
+
+
+def test_report_runs_end_to_end(tmp_path):
+    proc = cli("report", "--quick", "--out", str(tmp_path))
+    assert "report written" in proc.stdout
+    text = (tmp_path / "report.md").read_text()
+    for section in ("## A. Swing", "## B. Armchair", "## C. Reach the wall"):
+        assert section in text
+    for fig in ("a_zmp.png", "a_tick_time.png", "b_armchair.png", "c_wall.png"):
+        assert (tmp_path / fig).stat().st_size > 10_000 and fig in text
+    # Experiment C's qualitative result, which does reproduce: the CoM leaves the
+    # feet's support in both runs; without the hands the robot falls, with both
+    # hands on the wall it does not.
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
+            for line in text.splitlines() if line.startswith(("| with", "| without"))}
+    assert rows["without hands"][0] != "never" and rows["with both hands"][0] != "never"
+    assert rows["without hands"][3] != "no"
+    assert rows["with both hands"][3] == "no" and int(rows["with both hands"][2]) == 2
