@@ -184,20 +184,8 @@ impl Controller {
                     }
                 })
             }
-            OptionKind::MoveCom { target } => Some(Task {
-                name: name.clone(),
-                priority,
-                weight: 1.0,
-                gain: Gain::Constant { kp: 50.0, kd: None },
-                kind: TaskKind::Com { mask: [true; 3], target: *target, velocity: Vector3::zeros(), acceleration: Vector3::zeros() },
-            }),
-            OptionKind::Posture { target } => Some(Task {
-                name: name.clone(),
-                priority,
-                weight: 1.0,
-                gain: Gain::Constant { kp: 30.0, kd: None },
-                kind: TaskKind::Posture { target: target.clone(), mask: vec![true; target.len()] },
-            }),
+            OptionKind::MoveCom { target } => Some(Task::com(&name, priority, 50.0, *target)),
+            OptionKind::Posture { target } => Some(Task::posture(&name, priority, 30.0, target.clone())),
             OptionKind::LookAt { frame: f, point } => Some(Task {
                 name: name.clone(),
                 priority,

@@ -64,23 +64,11 @@ pub fn standing(model: &Arc<Model>, q: &DVector<f64>, params: ControllerParams, 
     let mut data = Data::new(model);
     let c = com::com(model, &mut data, q.as_slice())?;
     forward_kinematics(model, &mut data, q.as_slice())?;
-    ctrl.add_task(Task {
-        name: "com".into(),
-        priority: 10,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 100.0, kd: None },
-        kind: TaskKind::Com { mask: [true; 3], target: c, velocity: Vector3::zeros(), acceleration: Vector3::zeros() },
-    })?;
+    ctrl.add_task(Task::com("com", 10, 100.0, c))?;
     let chest = frame_placement(model, &data, model.frame_id("chest")?);
     ctrl.add_task(pose(model, "chest", "chest", 15, chest, [false, false, false, true, true, true], 50.0)?)?;
     let nj = model.njoints();
-    ctrl.add_task(Task {
-        name: "posture".into(),
-        priority: 30,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 25.0, kd: None },
-        kind: TaskKind::Posture { target: q.rows(7, nj).into_owned(), mask: vec![true; nj] },
-    })?;
+    ctrl.add_task(Task::posture("posture", 30, 25.0, q.rows(7, nj).into_owned()))?;
     Ok(ctrl)
 }
 
@@ -134,23 +122,11 @@ pub fn stack_b(model: &Arc<Model>, q: &DVector<f64>) -> crate::Result<Controller
     let mut data = Data::new(model);
     let c = com::com(model, &mut data, q.as_slice())?;
     forward_kinematics(model, &mut data, q.as_slice())?;
-    ctrl.add_task(Task {
-        name: "com".into(),
-        priority: 10,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 20.0, kd: None },
-        kind: TaskKind::Com { mask: [true; 3], target: c, velocity: Vector3::zeros(), acceleration: Vector3::zeros() },
-    })?;
+    ctrl.add_task(Task::com("com", 10, 20.0, c))?;
     let mut hand = frame_placement(model, &data, model.frame_id("gripper_right_base_link")?);
     hand.trans += Vector3::new(0.1, 0.0, 0.1);
     ctrl.add_task(pose(model, "right_hand", "gripper_right_base_link", 20, hand, [true; 6], 30.0)?)?;
     let nj = model.njoints();
-    ctrl.add_task(Task {
-        name: "posture".into(),
-        priority: 30,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 10.0, kd: None },
-        kind: TaskKind::Posture { target: q.rows(7, nj).into_owned(), mask: vec![true; nj] },
-    })?;
+    ctrl.add_task(Task::posture("posture", 30, 10.0, q.rows(7, nj).into_owned()))?;
     Ok(ctrl)
 }

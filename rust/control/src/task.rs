@@ -74,6 +74,25 @@ pub(crate) struct TaskScratch {
 }
 
 impl Task {
+    /// A CoM task on all three axes towards the fixed point `target`, weight 1,
+    /// constant gain `kp` (critically damped).
+    pub fn com(name: &str, priority: i32, kp: f64, target: Vector3<f64>) -> Task {
+        Task {
+            name: name.into(),
+            priority,
+            weight: 1.0,
+            gain: Gain::Constant { kp, kd: None },
+            kind: TaskKind::Com { mask: [true; 3], target, velocity: Vector3::zeros(), acceleration: Vector3::zeros() },
+        }
+    }
+
+    /// A posture task on every joint towards `target` (one entry per joint), weight 1,
+    /// constant gain `kp` (critically damped).
+    pub fn posture(name: &str, priority: i32, kp: f64, target: DVector<f64>) -> Task {
+        let mask = vec![true; target.len()];
+        Task { name: name.into(), priority, weight: 1.0, gain: Gain::Constant { kp, kd: None }, kind: TaskKind::Posture { target, mask } }
+    }
+
     /// Number of rows this task contributes.
     pub fn rows(&self) -> usize {
         match &self.kind {

@@ -1,35 +1,14 @@
 //! The control tick does not allocate once the stack shape is set up
-//! (DESIGN: no heap allocation inside a control tick). A counting global
-//! allocator wraps the system one for this test binary only.
+//! (DESIGN: no heap allocation inside a control tick). The counting global
+//! allocator of `tests/alloc` wraps the system one for this test binary only.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod alloc;
+
 use std::sync::Arc;
 
 use contactgym_control::stacks::{humanoid_standing, stack_a};
 use contactgym_dynamics::Model;
 use nalgebra::DVector;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn steady_ticks_of_stack_a_allocate_nothing() {
@@ -42,10 +21,10 @@ fn steady_ticks_of_stack_a_allocate_nothing() {
     for _ in 0..5 {
         ctrl.compute(q.as_slice(), v.as_slice()).unwrap();
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = alloc::allocations();
     for _ in 0..100 {
         ctrl.compute(q.as_slice(), v.as_slice()).unwrap();
     }
-    let n = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let n = alloc::allocations() - before;
     assert_eq!(n, 0, "{n} allocations in 100 ticks");
 }

@@ -1,33 +1,12 @@
 //! A frame allocates nothing once the renderer has drawn the scene once (its framebuffer,
-//! depth buffer, triangle and hull buffers are reused). A counting global allocator wraps
-//! the system one for this test binary only.
+//! depth buffer, triangle and hull buffers are reused). The counting global allocator
+//! of rust/control/tests/alloc wraps the system one for this test binary only.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[path = "../../control/tests/alloc/mod.rs"]
+mod alloc;
 mod fixture;
 
 use contactgym_sim::{Camera, Overlay, Renderer};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn frames_after_the_first_allocate_nothing() {
@@ -37,13 +16,13 @@ fn frames_after_the_first_allocate_nothing() {
     let mut out = vec![0u8; 320 * 240 * 3];
     o.update_from_world(&w, Some([0.0, 0.0, 0.0]), 1.0);
     r.render_into(&w, &Camera::default(), Some(&o), &mut out).unwrap();
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = alloc::allocations();
     for k in 0..20 {
         o.update_from_world(&w, Some([0.01 * k as f64, 0.0, 0.0]), 1.0);
         let cam = if k % 2 == 0 { Camera::track(10.0 * k as f64, 20.0, 3.0) } else { Camera::fixed([2.0, 1.0, 1.5], [0.0, 0.0, 0.7]) };
         r.render_into(&w, &cam, Some(&o), &mut out).unwrap();
     }
-    let n = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let n = alloc::allocations() - before;
     assert_eq!(n, 0, "{n} allocations in 20 frames");
     assert!(r.arrows() > 0 && !o.support.is_empty());
 }

@@ -53,22 +53,10 @@ pub fn standing_controller(model: &Arc<Model>, q: &DVector<f64>) -> Controller {
     ctrl.add_established_contact(sole_contact(model, "r", 0.22, 0.13)).unwrap();
     let mut data = Data::new(model);
     let c = com::com(model, &mut data, q.as_slice()).unwrap();
-    ctrl.add_task(Task {
-        name: "com".into(),
-        priority: 10,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 100.0, kd: None },
-        kind: TaskKind::Com { mask: [true; 3], target: c, velocity: Vector3::zeros(), acceleration: Vector3::zeros() },
-    })
+    ctrl.add_task(Task::com("com", 10, 100.0, c))
     .unwrap();
     let nj = model.njoints();
-    ctrl.add_task(Task {
-        name: "posture".into(),
-        priority: 30,
-        weight: 1.0,
-        gain: Gain::Constant { kp: 25.0, kd: None },
-        kind: TaskKind::Posture { target: q.rows(7, nj).into_owned(), mask: vec![true; nj] },
-    })
+    ctrl.add_task(Task::posture("posture", 30, 25.0, q.rows(7, nj).into_owned()))
     .unwrap();
     ctrl
 }
