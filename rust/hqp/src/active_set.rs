@@ -16,10 +16,12 @@
 //! Cost of an iteration. The HCOD being computed level by level (Escande et
 //! al., IJRR 2014), a change in the active set of level k leaves the factors
 //! of levels `0..k` valid: only levels `k..` are refactorized
-//! ([`Hcod::factorize_from`]), and the levels entered with the rank already
-//! exhausted (a robot tipping over with its joint-limit level (52) of Saab et
-//! al. infeasible: every direction is taken by level 4) are not transformed
-//! at all. When the only wrong-sign rows at a level are that level's own
+//! ([`Hcod::factorize_from`]), and the levels that cannot add a direction
+//! are not transformed at all: those entered with the rank already exhausted
+//! (a robot tipping over with its joint-limit level (52) of Saab et al.
+//! infeasible: every direction is taken by level 4), and those whose sparsity
+//! shows their rows in the span of the rows above (the damping (40) of a
+//! controller whose tasks fix every acceleration). When the only wrong-sign rows at a level are that level's own
 //! active inequalities (residuals of the wrong sign, no multiplier of a level
 //! above), all of them not yet released in this solve leave at once; the
 //! primal steps that follow block those that overshoot.

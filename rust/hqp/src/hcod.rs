@@ -134,9 +134,14 @@ pub(crate) struct Hcod {
     pos: Vec<usize>,
     /// Per level, the largest squared row norm of the levels above it.
     big: Vec<f64>,
-    /// First level entered with the rank already `n`: its rows and those of
-    /// the levels below are stored untransformed (`levels()` if none).
-    raw_from: usize,
+    /// Per level, whether its rows are known to add no direction (see
+    /// [`Hcod::factorize_from`]): they are stored untransformed, rank 0.
+    raw: Vec<bool>,
+    /// Per global row, one past its last nonzero column (its support is
+    /// `0..extent`), set when the row is gathered.
+    extent: Vec<usize>,
+    /// Per coordinate `t` of `Y`, the extent of the row pivoted there.
+    pivot_extent: Vec<usize>,
     /// A factorization exists (the next one may keep its upper levels).
     factorized: bool,
     /// Per level with dependent rows, the Householder QR of `M_k`
@@ -185,7 +190,9 @@ impl Hcod {
             entry_end: vec![0; p],
             pos: vec![usize::MAX; m],
             big: vec![0.0; p + 1],
-            raw_from: p,
+            raw: vec![false; p],
+            extent: vec![0; m],
+            pivot_extent: vec![0; n],
             factorized: false,
             qr: rows.iter().map(|&r| vec![0.0; r * r.min(n)]).collect(),
             qbeta: rows.iter().map(|&r| vec![0.0; r.min(n)]).collect(),
@@ -225,10 +232,16 @@ impl Hcod {
     /// Factorization, level by level: a row whose part outside the span of the
     /// rows pivoted before it is below `rank_tol` times the largest norm of
     /// the rows of its level and the levels above is dependent and moves to the
-    /// end of its level. Once the rank is `n`, the levels below get no
-    /// direction: their rows are kept untransformed ([`Hcod::raw_from`]), their
-    /// residuals and multipliers are computed from `x` and `Y^T`. Runs the
-    /// AVX2/FMA build of the kernels when the processor has them.
+    /// end of its level. A level whose rows all lie in the span of the rows
+    /// pivoted above it, known from the sparsity alone, gets no direction and
+    /// is not transformed: its rows are kept untransformed ([`Hcod::raw`]),
+    /// their residuals and multipliers are computed from `x` and `Y^T`. That
+    /// is the case once the rank is `n`, and whenever the level's rows are
+    /// supported on the first `e` columns and `e` pivoted rows above are too
+    /// (independent, they span every such row): the final damping (40) of a
+    /// controller whose tasks already fix every acceleration, the
+    /// accelerations being the first columns. Runs the AVX2/FMA build of the
+    /// kernels when the processor has them.
     pub fn factorize_from(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity], from: usize, rank_tol: f64) {
         #[cfg(target_arch = "x86_64")]
         if self.simd {
@@ -270,14 +283,19 @@ impl Hcod {
         }
     }
 
-    /// Gathers row `i` of `level` (A column-major) into column `j` of `w`.
+    /// Gathers row `i` of `level` (A column-major) into column `j` of `w`;
+    /// returns the row's extent (one past its last nonzero column).
     #[inline(always)]
-    fn gather(w: &mut [f64], n: usize, level: &crate::problem::Level, i: usize, j: usize) {
+    fn gather(w: &mut [f64], n: usize, level: &crate::problem::Level, i: usize, j: usize) -> usize {
         let m = level.rows();
         let a = level.a.as_slice();
+        let mut extent = 0;
         for (c, wc) in w[j * n..(j + 1) * n].iter_mut().enumerate() {
-            *wc = a[c * m + i];
+            let v = a[c * m + i];
+            *wc = v;
+            extent = if v != 0.0 { c + 1 } else { extent };
         }
+        extent
     }
 
     #[inline(always)]
@@ -289,10 +307,6 @@ impl Hcod {
         let tol2 = rank_tol * rank_tol;
         self.row.truncate(self.start[from]);
         self.target.truncate(self.start[from]);
-        self.raw_from = self.raw_from.min(p);
-        if self.raw_from > from {
-            self.raw_from = p;
-        }
         let mut t = self.col0[from];
         // Squared norm of the largest row of the levels so far: the rank test
         // is relative to it, as the reference cascade's, not to the row's own
@@ -325,16 +339,20 @@ impl Hcod {
                 self.update_pairs(pairs, t);
                 pairs = t.saturating_sub(1);
             }
-            if t == n {
-                // The rank is exhausted: the rows stay as they are.
-                self.raw_from = self.raw_from.min(k);
+            let mut extent = 0;
+            for j in s..e {
+                let g = self.row[j];
+                self.extent[g] = Self::gather(self.w.as_mut_slice(), n, level, g - offset[k], j);
+                extent = extent.max(self.extent[g]);
+                let col = &self.w.as_slice()[j * n..(j + 1) * n];
+                self.sqnorm[j] = dot(col, col);
+            }
+            big = self.sqnorm[s..e].iter().fold(big, |a, &b| a.max(b));
+            self.raw[k] = t == n || self.pivot_extent[..t].iter().filter(|&&x| x <= extent).count() >= extent;
+            if self.raw[k] {
+                // No direction of its own: the rows stay as they are.
                 self.rank[k] = 0;
                 self.entry_end[k] = s;
-                for j in s..e {
-                    Self::gather(self.w.as_mut_slice(), n, level, self.row[j] - offset[k], j);
-                    let col = &self.w.as_slice()[j * n..(j + 1) * n];
-                    self.sqnorm[j] = dot(col, col);
-                }
                 continue;
             }
             // The level's columns at entry: from the snapshot when the
@@ -348,11 +366,8 @@ impl Hcod {
                 if reuse && (old_s..old_e).contains(&q) && self.entry_row[q] == g {
                     w[j * n..(j + 1) * n].copy_from_slice(&self.entry.as_slice()[q * n..(q + 1) * n]);
                 } else {
-                    Self::gather(w, n, level, g - offset[k], j);
                     Self::apply_reflections(self.hv.as_slice(), &self.hbeta, &self.hpair, n, t, &mut w[j * n..(j + 1) * n]);
                 }
-                let col = &w[j * n..(j + 1) * n];
-                self.sqnorm[j] = dot(col, col);
             }
             self.entry.as_mut_slice()[s * n..e * n].copy_from_slice(&self.w.as_slice()[s * n..e * n]);
             for j in s..e {
@@ -360,7 +375,6 @@ impl Hcod {
                 self.pos[self.row[j]] = j;
             }
             self.entry_end[k] = e;
-            big = self.sqnorm[s..e].iter().fold(big, |a, &b| a.max(b));
             let dep = tol2 * big;
             // Columns piv..end are still to be pivoted; end..e are dependent.
             let mut piv = s;
@@ -383,6 +397,7 @@ impl Hcod {
                 v.copy_from_slice(pcol);
                 let (beta, alpha) = householder(v);
                 self.hbeta[t] = beta;
+                self.pivot_extent[t] = self.extent[self.row[piv]];
                 pcol[0] = alpha;
                 pcol[1..].fill(0.0);
                 // Only the undecided columns of this level: the levels below
@@ -398,6 +413,7 @@ impl Hcod {
                         v2.copy_from_slice(&next[t + 1..]);
                         let (beta2, alpha2) = householder(v2);
                         self.hbeta[t + 1] = beta2;
+                        self.pivot_extent[t + 1] = self.extent[self.row[piv + 1]];
                         next[t + 1] = alpha2;
                         next[t + 2..].fill(0.0);
                         let v21 = dot(v2, &v[1..]);
@@ -445,7 +461,7 @@ impl Hcod {
         let n = self.n;
         let (s, e) = (self.start[k], self.start[k + 1]);
         let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
-        if ma == r {
+        if ma == r || r == 0 {
             return;
         }
         let qr = &mut self.qr[k][..ma * r];
@@ -486,7 +502,10 @@ impl Hcod {
     pub fn solve_levels(&mut self, damping: impl Fn(usize) -> f64, upto: usize, x: &mut [f64]) -> Result<(), usize> {
         let n = self.n;
         self.y.fill(0.0);
-        for k in 0..upto.min(self.raw_from) {
+        for k in 0..upto {
+            if self.raw[k] {
+                continue;
+            }
             let (s, e) = (self.start[k], self.start[k + 1]);
             let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
             let w = self.w.as_slice();
@@ -566,11 +585,12 @@ impl Hcod {
         for t in (0..self.col0[upto]).rev() {
             reflect(self.hbeta[t], &self.hv.as_slice()[t * n + t..(t + 1) * n], &mut x[t..]);
         }
-        // The levels below the rank exhaustion (untransformed rows): x is
-        // fixed, their residuals are `a_j x - b_j`.
-        if upto > self.raw_from {
-            let w = self.w.as_slice();
-            for j in self.start[self.raw_from]..self.start[upto] {
+        // The levels without a direction of their own (untransformed rows):
+        // in the span of the rows above, their residuals `a_j x - b_j` do not
+        // depend on the coordinates below them.
+        let w = self.w.as_slice();
+        for k in (0..upto).filter(|&k| self.raw[k]) {
+            for j in self.start[k]..self.start[k + 1] {
                 self.rho[j] = dot(&w[j * n..(j + 1) * n], x) - self.target[j];
             }
         }
@@ -587,7 +607,7 @@ impl Hcod {
         let n = self.n;
         let w = self.w.as_slice();
         let c0k = self.col0[k];
-        if k < self.levels() && k >= self.raw_from {
+        if k < self.levels() && self.raw[k] {
             // Untransformed rows: g = Y^T (A_k^T rho_k), all n coordinates.
             self.g.fill(0.0);
             for j in self.start[k]..self.start[k + 1] {
@@ -613,7 +633,7 @@ impl Hcod {
             let (s, e) = (self.start[i], self.start[i + 1]);
             let (ma, r, c0) = (e - s, self.rank[i], self.col0[i]);
             let lam = &mut self.lambda[s..e];
-            if i >= self.raw_from {
+            if self.raw[i] {
                 // No direction of its own: the least-norm multipliers are zero.
                 lam.fill(0.0);
                 continue;
