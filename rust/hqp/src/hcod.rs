@@ -49,13 +49,48 @@ fn reflect2(b1: f64, v1: &[f64], b2: f64, v2: &[f64], v21: f64, x: &mut [f64]) {
     }
 }
 
-/// `(a . x, b . x)` in one pass.
+/// `x -> H2 H1 x` for two reflections stored at full length from a common
+/// start `q0`: `v1`, `v2` and `x` have one length, a vector's entries before
+/// its own start being zero, and `v12 = v1 . v2`. With `q0` a multiple of
+/// four, the vector loops have no remainder when `n` is one too.
+#[inline(always)]
+fn reflect2_aligned(b1: f64, v1: &[f64], b2: f64, v2: &[f64], v12: f64, x: &mut [f64]) {
+    let (d1, d2) = dot2(v1, v2, x);
+    let s1 = b1 * d1;
+    let s2 = b2 * (d2 - s1 * v12);
+    for ((xi, a), b) in x.iter_mut().zip(v1).zip(v2) {
+        *xi -= s1 * a + s2 * b;
+    }
+}
+
+/// [`reflect2_aligned`] on two columns `x` and `y`: four independent dot
+/// products, and an update that loads each reflection vector once for both.
+#[inline(always)]
+fn reflect2_aligned_two(b1: f64, v1: &[f64], b2: f64, v2: &[f64], v12: f64, x: &mut [f64], y: &mut [f64]) {
+    let ((dx1, dx2), (dy1, dy2)) = (dot2(v1, v2, x), dot2(v1, v2, y));
+    let (s1x, s1y) = (b1 * dx1, b1 * dy1);
+    let (s2x, s2y) = (b2 * (dx2 - s1x * v12), b2 * (dy2 - s1y * v12));
+    for (((xi, yi), a), b) in x.iter_mut().zip(y.iter_mut()).zip(v1).zip(v2) {
+        *xi -= s1x * a + s2x * b;
+        *yi -= s1y * a + s2y * b;
+    }
+}
+
+/// `(a . x, b . x)` in one pass, over independent vector sums.
 #[inline(always)]
 fn dot2(a: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
     let n = x.len().min(a.len()).min(b.len());
     let (a, b, x) = (&a[..n], &b[..n], &x[..n]);
-    let (mut p, mut q) = ([0.0; 4], [0.0; 4]);
-    let (ca, cb, cx) = (a.chunks_exact(4), b.chunks_exact(4), x.chunks_exact(4));
+    let (mut p, mut q) = ([0.0; 8], [0.0; 8]);
+    let (ca, cb, cx) = (a.chunks_exact(8), b.chunks_exact(8), x.chunks_exact(8));
+    let (ra, rb, rx) = (ca.remainder(), cb.remainder(), cx.remainder());
+    for ((u, v), y) in ca.zip(cb).zip(cx) {
+        for k in 0..8 {
+            p[k] += u[k] * y[k];
+            q[k] += v[k] * y[k];
+        }
+    }
+    let (ca, cb, cx) = (ra.chunks_exact(4), rb.chunks_exact(4), rx.chunks_exact(4));
     let (ra, rb, rx) = (ca.remainder(), cb.remainder(), cx.remainder());
     for ((u, v), y) in ca.zip(cb).zip(cx) {
         for k in 0..4 {
@@ -68,24 +103,39 @@ fn dot2(a: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
         tp += u * y;
         tq += v * y;
     }
-    ((p[0] + p[1]) + (p[2] + p[3]) + tp, (q[0] + q[1]) + (q[2] + q[3]) + tq)
+    (sum8(&p) + tp, sum8(&q) + tq)
 }
 
-/// Dot product with four accumulators, so that the sum vectorizes.
+/// Pairwise sum of eight partial sums.
+#[inline(always)]
+fn sum8(a: &[f64; 8]) -> f64 {
+    ((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]))
+}
+
+/// Dot product with sixteen accumulators (four independent vector sums), so
+/// that the sum vectorizes and is not bound by the latency of the additions.
 #[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let mut acc = [0.0; 16];
+    let (ca, cb) = (a.chunks_exact(16), b.chunks_exact(16));
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
+        for k in 0..16 {
             acc[k] += x[k] * y[k];
         }
     }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    let mut tail = [0.0; 4];
+    let (ta, tb) = (ra.chunks_exact(4), rb.chunks_exact(4));
+    let rest: f64 = ta.remainder().iter().zip(tb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ta.zip(tb) {
+        for k in 0..4 {
+            tail[k] += x[k] * y[k];
+        }
+    }
+    let sum4 = |a: &[f64]| (a[0] + a[1]) + (a[2] + a[3]);
+    ((sum4(&acc[0..4]) + sum4(&acc[4..8])) + (sum4(&acc[8..12]) + sum4(&acc[12..16]))) + (sum4(&tail) + rest)
 }
 
 /// Turns `x` into the Householder vector `v` (in place) of the reflection
@@ -119,7 +169,9 @@ pub(crate) struct Hcod {
     /// Coordinates of level k: `col0[k]..col0[k] + rank[k]`; `col0[p]` is the total rank.
     col0: Vec<usize>,
     rank: Vec<usize>,
-    /// Householder vectors of `Y` (column t acts on coordinates t..n).
+    /// Householder vectors of `Y` (column t acts on coordinates t..n; its
+    /// entries 0..t are never written and stay zero, so that the reflections
+    /// can be applied from an aligned start).
     hv: DMatrix<f64>,
     hbeta: Vec<f64>,
     /// `hpair[q] = v_{q+1} . v_q[1..]`, to apply reflections two at a time.
@@ -273,13 +325,32 @@ impl Hcod {
     fn apply_reflections(hv: &[f64], hbeta: &[f64], hpair: &[f64], n: usize, t: usize, x: &mut [f64]) {
         let mut q = 0;
         while q + 1 < t {
-            let v1 = &hv[q * n + q..(q + 1) * n];
-            let v2 = &hv[(q + 1) * n + q + 1..(q + 2) * n];
-            reflect2(hbeta[q], v1, hbeta[q + 1], v2, hpair[q], &mut x[q..]);
+            let q0 = q & !3;
+            let v1 = &hv[q * n + q0..(q + 1) * n];
+            let v2 = &hv[(q + 1) * n + q0..(q + 2) * n];
+            reflect2_aligned(hbeta[q], v1, hbeta[q + 1], v2, hpair[q], &mut x[q0..]);
             q += 2;
         }
         if q < t {
             reflect(hbeta[q], &hv[q * n + q..(q + 1) * n], &mut x[q..]);
+        }
+    }
+
+    /// [`Hcod::apply_reflections`] on two columns at once.
+    #[inline(always)]
+    fn apply_reflections_two(hv: &[f64], hbeta: &[f64], hpair: &[f64], n: usize, t: usize, x: &mut [f64], y: &mut [f64]) {
+        let mut q = 0;
+        while q + 1 < t {
+            let q0 = q & !3;
+            let v1 = &hv[q * n + q0..(q + 1) * n];
+            let v2 = &hv[(q + 1) * n + q0..(q + 2) * n];
+            reflect2_aligned_two(hbeta[q], v1, hbeta[q + 1], v2, hpair[q], &mut x[q0..], &mut y[q0..]);
+            q += 2;
+        }
+        if q < t {
+            let v = &hv[q * n + q..(q + 1) * n];
+            reflect(hbeta[q], v, &mut x[q..]);
+            reflect(hbeta[q], v, &mut y[q..]);
         }
     }
 
@@ -289,13 +360,11 @@ impl Hcod {
     fn gather(w: &mut [f64], n: usize, level: &crate::problem::Level, i: usize, j: usize) -> usize {
         let m = level.rows();
         let a = level.a.as_slice();
-        let mut extent = 0;
-        for (c, wc) in w[j * n..(j + 1) * n].iter_mut().enumerate() {
-            let v = a[c * m + i];
-            *wc = v;
-            extent = if v != 0.0 { c + 1 } else { extent };
+        let col = &mut w[j * n..(j + 1) * n];
+        for (c, wc) in col.iter_mut().enumerate() {
+            *wc = a[c * m + i];
         }
-        extent
+        col.iter().rposition(|v| *v != 0.0).map_or(0, |c| c + 1)
     }
 
     #[inline(always)]
@@ -357,17 +426,25 @@ impl Hcod {
             }
             // The level's columns at entry: from the snapshot when the
             // reflections above are those it was taken with, else afresh.
+            // The others are transformed two at a time.
             let reuse = k == from && k > 0;
             let (old_s, old_e) = (s, self.entry_end[k]);
+            let mut pending = None;
             for j in s..e {
                 let g = self.row[j];
                 let q = self.pos[g];
                 let w = self.w.as_mut_slice();
                 if reuse && (old_s..old_e).contains(&q) && self.entry_row[q] == g {
                     w[j * n..(j + 1) * n].copy_from_slice(&self.entry.as_slice()[q * n..(q + 1) * n]);
+                } else if let Some(i) = pending.take() {
+                    let (head, tail) = w.split_at_mut(j * n);
+                    Self::apply_reflections_two(self.hv.as_slice(), &self.hbeta, &self.hpair, n, t, &mut head[i * n..(i + 1) * n], &mut tail[..n]);
                 } else {
-                    Self::apply_reflections(self.hv.as_slice(), &self.hbeta, &self.hpair, n, t, &mut w[j * n..(j + 1) * n]);
+                    pending = Some(j);
                 }
+            }
+            if let Some(i) = pending {
+                Self::apply_reflections(self.hv.as_slice(), &self.hbeta, &self.hpair, n, t, &mut self.w.as_mut_slice()[i * n..(i + 1) * n]);
             }
             self.entry.as_mut_slice()[s * n..e * n].copy_from_slice(&self.w.as_slice()[s * n..e * n]);
             for j in s..e {
