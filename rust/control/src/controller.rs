@@ -28,9 +28,10 @@ use std::time::Instant;
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
 use contactgym_dynamics::jacobian::express;
-use contactgym_dynamics::kinematics::{check_configuration, forward_kinematics_bias, frame_placement};
+use contactgym_dynamics::all_terms::all_terms;
+use contactgym_dynamics::kinematics::{check_configuration, frame_placement};
 use contactgym_dynamics::spatial::{Motion, Se3};
-use contactgym_dynamics::{com, crba, rnea, Data, Model, Reference};
+use contactgym_dynamics::{com, Data, Model, Reference};
 use contactgym_hqp::{ActiveSetSolver, Hierarchy, Level, Options, Status};
 
 use crate::contact::{Contact, ContactPhase, ContactSpec};
@@ -588,27 +589,22 @@ impl Controller {
     fn fill(&mut self, q: &[f64], v: &[f64]) -> Result<()> {
         let model = self.model.clone();
         let (nv, nj) = (model.nv, model.njoints());
-        self.b.copy_from(rnea::nle(&model, &mut self.data, q, v)?);
-        self.m.copy_from(crba::crba(&model, &mut self.data, q)?);
+        // One pass of the kinematics: h(q, v), M(q), the CoM Jacobian, the bias accelerations.
+        all_terms(&model, &mut self.data, q, v)?;
+        self.b.copy_from(&self.data.tau);
+        self.m.copy_from(&self.data.mass_matrix);
         for (j, a) in self.params.armature.iter().enumerate() {
             let i = model.bodies[j + 1].idx_v;
             self.m[(i, i)] += a;
         }
-        let com_drift = if self.tasks.iter().any(|t| matches!(t.kind, TaskKind::Com { .. })) {
-            com::com_jacobian_and_centroidal(&model, &mut self.data, q)?;
-            forward_kinematics_bias(&model, &mut self.data, q, v)?;
-            com::com_drift_from_data(&model, &self.data)
-        } else {
-            forward_kinematics_bias(&model, &mut self.data, q, v)?;
-            Vector3::zeros()
-        };
+        let com_drift = com::com_drift_from_data(&model, &self.data);
         // Contact Jacobians (world-aligned at the contact origin), drifts, generator wrenches.
         for (c, w) in self.contacts.iter().zip(self.work.iter_mut()) {
             let spec = &c.spec;
             let frame = &model.frames[spec.frame];
             let placement = frame_placement(&model, &self.data, spec.frame).compose(&spec.offset);
             w.placement = placement;
-            w.jac.fill(0.0);
+            w.jac.as_mut_slice().fill(0.0);
             for &d in &model.bodies[frame.body].support {
                 let col = express(&self.data.jcol[d], &placement, Reference::WorldAligned);
                 for r in 0..3 {
@@ -632,7 +628,7 @@ impl Controller {
         let ts = self.params.dt / self.params.lambda_s;
         for (lk, kind) in self.kinds.iter().enumerate() {
             let level = &mut self.hierarchy.levels[lk];
-            level.a.fill(0.0);
+            level.a.as_mut_slice().fill(0.0);
             match kind {
                 LevelKind::Dynamics => {
                     for r in 0..6 {

@@ -31,6 +31,12 @@ pub fn com_jacobian_and_centroidal(model: &Model, data: &mut Data, q: &[f64]) ->
     check_configuration(model, q)?;
     placements(model, data, q);
     composite_inertias(model, data);
+    centroidal_from_composites(model, data);
+    Ok(())
+}
+
+/// CoM, its Jacobian and `A_g` from the composite inertias and Jacobian columns in `data`.
+pub(crate) fn centroidal_from_composites(model: &Model, data: &mut Data) {
     let total = data.oycrb[0];
     let c = total.com();
     data.com = c;
@@ -46,7 +52,6 @@ pub fn com_jacobian_and_centroidal(model: &Model, data: &mut Data, q: &[f64]) ->
             }
         }
     }
-    Ok(())
 }
 
 /// CoM Jacobian only (see [`com_jacobian_and_centroidal`]).

@@ -38,6 +38,12 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMat
     check_configuration(model, q)?;
     placements(model, data, q);
     composite_inertias(model, data);
+    mass_matrix_from_composites(model, data);
+    Ok(&data.mass_matrix)
+}
+
+/// The columns of `M` from the composite inertias and Jacobian columns in `data`.
+pub(crate) fn mass_matrix_from_composites(model: &Model, data: &mut Data) {
     for i in 0..model.nbodies() {
         let yc = data.oycrb[i];
         for d in own_dofs(model, i) {
@@ -52,5 +58,4 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMat
             }
         }
     }
-    Ok(&data.mass_matrix)
 }

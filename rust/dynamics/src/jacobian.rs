@@ -55,7 +55,7 @@ pub fn express(m: &Motion, ofm: &Se3, reference: Reference) -> Motion {
 /// Writes the 6 x nv Jacobian of `frame` into `out`, from the kinematics in `data`.
 pub fn frame_jacobian_into(model: &Model, data: &Data, frame: usize, reference: Reference, out: &mut DMatrix<f64>) {
     let ofm = frame_placement(model, data, frame);
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for &d in &model.bodies[model.frames[frame].body].support {
         let c = express(&data.jcol[d], &ofm, reference);
         for r in 0..3 {
@@ -165,7 +165,7 @@ pub fn frame_classical_acceleration(
 /// Translational Jacobian (3 x nv, world axes) of a point `p_body` fixed in body `body`.
 pub fn point_jacobian_into(model: &Model, data: &Data, body: usize, p_body: &Vector3<f64>, out: &mut DMatrix<f64>) {
     let p = data.omi[body].act_point(p_body);
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for &d in &model.bodies[body].support {
         let c = data.jcol[d].point_velocity(&p);
         for r in 0..3 {

@@ -22,6 +22,7 @@ pub mod rnea;
 pub mod crba;
 pub mod aba;
 pub mod com;
+pub mod all_terms;
 pub mod gauss;
 pub mod timing;
 mod check;

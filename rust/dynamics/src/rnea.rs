@@ -15,7 +15,7 @@ use crate::kinematics::{accelerations, check_configuration, placements, velociti
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
 
-fn gravity_offset(model: &Model) -> Motion {
+pub(crate) fn gravity_offset(model: &Model) -> Motion {
     Motion::new(-model.gravity, nalgebra::Vector3::zeros())
 }
 
@@ -82,7 +82,7 @@ pub fn gravity<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a D
 }
 
 /// Accelerations with zero joint acceleration (velocity-product terms only).
-fn bias_accelerations(model: &Model, data: &mut Data, v: &[f64], root: &Motion) {
+pub(crate) fn bias_accelerations(model: &Model, data: &mut Data, v: &[f64], root: &Motion) {
     data.oa[0] = *root;
     for i in 1..model.nbodies() {
         let b = &model.bodies[i];

@@ -188,3 +188,30 @@ fn com_drift_matches_the_derivative_of_the_com_velocity() {
         assert!(rel(drift.as_slice(), fd.as_slice()) < FD_TOL);
     }
 }
+
+#[test]
+fn all_terms_match_the_separate_algorithms() {
+    let model = humanoid();
+    let (mut all, mut data) = (Data::new(&model), Data::new(&model));
+    let mut r = rng(11);
+    for trial in 0..5 {
+        let q = model.random_configuration(trial);
+        let v = random_vector(&mut r, model.nv, 1.0);
+        contactgym_dynamics::all_terms::all_terms(&model, &mut all, q.as_slice(), v.as_slice()).unwrap();
+        let nle = rnea::nle(&model, &mut data, q.as_slice(), v.as_slice()).unwrap().clone();
+        assert!(rel(all.tau.as_slice(), nle.as_slice()) < 1e-12, "nle");
+        let m = crba::crba(&model, &mut data, q.as_slice()).unwrap().clone();
+        assert!(rel(all.mass_matrix.as_slice(), m.as_slice()) < 1e-12, "mass matrix");
+        com::com_jacobian_and_centroidal(&model, &mut data, q.as_slice()).unwrap();
+        assert!(rel(all.com.as_slice(), data.com.as_slice()) < 1e-12, "com");
+        assert!(rel(all.com_jacobian.as_slice(), data.com_jacobian.as_slice()) < 1e-12, "com jacobian");
+        assert!(rel(all.ag.as_slice(), data.ag.as_slice()) < 1e-12, "centroidal matrix");
+        let drift = com::com_drift(&model, &mut data, q.as_slice(), v.as_slice()).unwrap();
+        assert!(rel(com::com_drift_from_data(&model, &all).as_slice(), drift.as_slice()) < 1e-12, "com drift");
+        for f in 0..model.frames.len() {
+            let a = jacobian::drift_from_data(&model, &all, f, Reference::WorldAligned).to_vector6();
+            let b = jacobian::frame_jdot_v(&model, &mut data, q.as_slice(), v.as_slice(), f, Reference::WorldAligned).unwrap().to_vector6();
+            assert!(rel(a.as_slice(), b.as_slice()) < 1e-12, "frame {f} drift");
+        }
+    }
+}
