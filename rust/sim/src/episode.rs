@@ -23,9 +23,15 @@
 //!   `|sim|`, `|pred|` over all `nv` rows. The relative error of a run is
 //!   `mean_t |pred - sim| / mean_t |sim|` (a ratio of means, so that quiet ticks
 //!   with `|sim| ~ 0` do not blow up a mean of ratios); also its per-tick median
-//!   `median_t |pred - sim|_t / |sim|_t`. The two differ: most ticks agree to ~2 %,
-//!   but rare impulsive ticks of rapier's sole contacts (ankle rows, the foot
-//!   rocking on its contact manifold) dominate the mean;
+//!   `median_t |pred - sim|_t / |sim|_t`, and their mean over ticks
+//!   (`qdd_rel_tick_mean`). They differ: most ticks agree to ~2 %, but bursts of
+//!   ankle chatter dominate the means: on a tick where the HQP re-solves (an
+//!   active-set change) the controller's ankle torques jump for one tick along the
+//!   internal-force directions between the feet, which its rigid-contact model does
+//!   not see (predicted qdd ~0) but which rock the light feet on rapier's compliant
+//!   sole contacts (ankle qdd +-100 rad/s^2, alternating, decaying over ~20 ticks).
+//!   At the defaults: mean over ticks 3.1 % reaching, 3.7 % after a sideways push,
+//!   8.2 % standing, 7.7 % after a forward push (`examples/consistency_probe.rs`);
 //! * contact normal forces: for every controller contact, the sum of its vertex
 //!   normal forces vs the simulator's normal force on the link carrying the
 //!   contact frame (averaged over the tick's physics steps); relative error
@@ -291,10 +297,12 @@ impl EpisodeRecords {
         let mut ratios: Vec<f64> =
             (from..n).filter(|&t| self.qdd_sim_norm[t] > 0.0).map(|t| self.qdd_err[t] / self.qdd_sim_norm[t]).collect();
         ratios.sort_by(|a, b| a.total_cmp(b));
+        let tick_mean = if ratios.is_empty() { 0.0 } else { ratios.iter().sum::<f64>() / ratios.len() as f64 };
         Consistency {
             ticks,
             qdd_rel: if qs > 0.0 { qe / qs } else { 0.0 },
             qdd_rel_median: if ratios.is_empty() { 0.0 } else { ratios[ratios.len() / 2] },
+            qdd_rel_tick_mean: tick_mean,
             qdd_err_mean: qe,
             qdd_sim_mean: qs,
             normal_force_rel: if fs > 0.0 { fe / fs } else { 0.0 },
@@ -316,6 +324,11 @@ pub struct Consistency {
     /// Median over ticks of `|qdd_pred - qdd_sim| / |qdd_sim|` (robust to the rare
     /// impulsive ticks of rapier's foot contacts that dominate the mean).
     pub qdd_rel_median: f64,
+    /// Mean over ticks of `|qdd_pred - qdd_sim| / |qdd_sim|` (ticks with `|qdd_sim| > 0`):
+    /// "differ by <= 5 % relative on average" read per tick. Between the median and
+    /// the ratio of means: a burst of ankle chatter (see the module docs) weighs by
+    /// its number of ticks, not by its magnitude.
+    pub qdd_rel_tick_mean: f64,
     pub qdd_err_mean: f64,
     pub qdd_sim_mean: f64,
     /// `sum |f_pred - f_sim| / sum |f_sim|` over (tick, contact) rows.

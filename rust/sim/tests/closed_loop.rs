@@ -15,11 +15,20 @@
 //! measured over windows that exclude those events plus 0.2 s after them, and are
 //! `sum |f_pred - f_sim| / sum |f_sim|` over (tick, contact) rows for the normal
 //! forces, and for qdd the per-tick median of `|qdd_pred - qdd_sim| / |qdd_sim|`
-//! (Euclidean norms over all nv rows). The ratio of means
-//! `mean_t |qdd_pred - qdd_sim| / mean_t |qdd_sim|` is printed too: it is larger
-//! (6 % sideways push, 13 % reaching, 43 % forward push, ~100 % in quiet standing
-//! where |qdd| is at its 0.3 noise floor), dominated by rare impulsive ticks of the
-//! sole contacts in rapier (ankle rows), and does not meet 5 %.
+//! (Euclidean norms over all nv rows). The mean over ticks of the same per-tick
+//! ratio (`qdd_rel_tick_mean`) is asserted <= 5 % where it holds: reaching (3.1 %)
+//! and after the sideways push (3.7 %); it is 8.2 % standing and 7.7 % after the
+//! forward push (printed, not asserted). The ratio of means
+//! `mean_t |qdd_pred - qdd_sim| / mean_t |qdd_sim|` is printed too: 5.7 % sideways
+//! push, 19 % reaching, 42 % forward push, ~100 % in quiet standing. Both are
+//! dominated by bursts of ankle chatter (the worst 5 % of the ticks hold 95-100 %
+//! of the error): on a tick where the HQP re-solves (active-set change, ~200
+//! iterations instead of 0) the controller's ankle torques jump by ~1 N m for one
+//! tick, along the internal-force directions of the two feet that its rigid-contact
+//! model cannot see (the predicted qdd stays ~0), and rapier's compliant sole
+//! contacts rock the light feet (ankle-roll qdd +-100 rad/s^2 alternating from tick
+//! to tick, decaying over ~20 ticks). See `examples/consistency_probe.rs`
+//! (`CP_TRACE=440,470`) and the crate README.
 
 use std::sync::Arc;
 
@@ -119,7 +128,9 @@ fn standing_60s() {
 
 /// Pushes 50 N for 0.1 s at the chest; the robot recovers: CoM back within 5 mm of its
 /// target, at rest, feet in place; the consistency over the recovery is within 5 %.
-fn push_recovery(direction: Vector3<f64>, label: &str) {
+/// `tick_mean_bound`: the bound asserted on the mean per-tick qdd relative error over
+/// the recovery window, where it holds (see the module docs).
+fn push_recovery(direction: Vector3<f64>, label: &str, tick_mean_bound: Option<f64>) {
     let model = humanoid();
     let mut ep = floor_episode(&model);
     ep.step(ticks(&ep, 0.5));
@@ -154,16 +165,20 @@ fn push_recovery(direction: Vector3<f64>, label: &str) {
     assert!(slip <= 1e-3, "{label}: slip {slip}");
     assert!(cons.qdd_rel_median <= 0.05, "{label}: qdd relative error (median) {}", cons.qdd_rel_median);
     assert!(cons.normal_force_rel <= 0.05, "{label}: normal force relative error {}", cons.normal_force_rel);
+    if let Some(b) = tick_mean_bound {
+        assert!(cons.qdd_rel_tick_mean <= b, "{label}: qdd relative error (mean over ticks) {}", cons.qdd_rel_tick_mean);
+    }
 }
 
 #[test]
 fn push_forward_recovers() {
-    push_recovery(Vector3::x(), "forward");
+    // Mean per-tick qdd error 7.7 % here (ankle chatter after HQP re-solves): not asserted.
+    push_recovery(Vector3::x(), "forward", None);
 }
 
 #[test]
 fn push_sideways_recovers() {
-    push_recovery(Vector3::y(), "sideways");
+    push_recovery(Vector3::y(), "sideways", Some(0.05));
 }
 
 /// A pad pose on the plane x = `x` (pad z, the outward normal, along +x; pad x up).
@@ -252,6 +267,7 @@ fn reach_touch_and_stand_on_three_contacts() {
     assert!((fp - fs).abs() <= 0.05 * fs, "wall force: controller {fp}, simulator {fs}");
     assert!(hold_cons.normal_force_rel <= 0.05, "{hold_cons:?}");
     assert!(reach_cons.qdd_rel_median <= 0.05, "qdd while reaching (median) {}", reach_cons.qdd_rel_median);
+    assert!(reach_cons.qdd_rel_tick_mean <= 0.05, "qdd while reaching (mean over ticks) {}", reach_cons.qdd_rel_tick_mean);
     assert!(reach_cons.normal_force_rel <= 0.05, "normal forces while reaching {}", reach_cons.normal_force_rel);
 }
 
