@@ -631,15 +631,8 @@ impl Controller {
             level.a.as_mut_slice().fill(0.0);
             match kind {
                 LevelKind::Dynamics => {
+                    write_dynamics_rows(&mut level.a, 0..6, &self.m, &self.work);
                     for r in 0..6 {
-                        for c in 0..nv {
-                            level.a[(r, c)] = self.m[(r, c)];
-                        }
-                        for w in &self.work {
-                            for j in 0..w.w.ncols() {
-                                level.a[(r, w.col + j)] = -w.jtw[(r, j)];
-                            }
-                        }
                         level.lb[r] = -self.b[r];
                         level.ub[r] = -self.b[r];
                     }
@@ -659,10 +652,8 @@ impl Controller {
                             c.initial_acceleration = Some(a);
                         }
                         let a0 = c.initial_acceleration.unwrap_or_else(Vector6::zeros) * c.blend(t);
+                        level.a.view_mut((row, 0), (c.spec.motion_rows(), nv)).copy_from(&w.jac.rows(0, c.spec.motion_rows()));
                         for r in 0..c.spec.motion_rows() {
-                            for col in 0..nv {
-                                level.a[(row, col)] = w.jac[(r, col)];
-                            }
                             let rhs = -w.drift[r] - c.damping_gain(t) * vel[r] + a0[r];
                             level.lb[row] = rhs;
                             level.ub[row] = rhs;
@@ -692,16 +683,9 @@ impl Controller {
                     }
                 }
                 LevelKind::TorqueLimits => {
+                    write_dynamics_rows(&mut level.a, 6..6 + nj, &self.m, &self.work);
                     for j in 0..nj {
                         let r = 6 + j;
-                        for c in 0..nv {
-                            level.a[(j, c)] = self.m[(r, c)];
-                        }
-                        for w in &self.work {
-                            for k in 0..w.w.ncols() {
-                                level.a[(j, w.col + k)] = -w.jtw[(r, k)];
-                            }
-                        }
                         let e = model.bodies[j + 1].effort_limit;
                         level.lb[j] = -e - self.b[r];
                         level.ub[j] = e - self.b[r];
@@ -765,6 +749,18 @@ impl Controller {
         Ok(())
     }
 
+}
+
+/// Rows `rows` of the dynamics (39) in the variables `(qdd, lambda)`,
+/// `[A_r, -(J^T W)_r]`, into the first rows of `a`, block by block.
+fn write_dynamics_rows(a: &mut DMatrix<f64>, rows: std::ops::Range<usize>, m: &DMatrix<f64>, work: &[ContactWork]) {
+    let (r0, nr) = (rows.start, rows.len());
+    a.view_mut((0, 0), (nr, m.ncols())).copy_from(&m.rows(r0, nr));
+    for w in work {
+        let mut block = a.view_mut((0, w.col), (nr, w.jtw.ncols()));
+        block.copy_from(&w.jtw.rows(r0, nr));
+        block.neg_mut();
+    }
 }
 
 /// The fields the extraction of a solution reads and writes (split borrows).
