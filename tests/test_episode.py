@@ -120,3 +120,39 @@ def test_armature_keyword(model):
         contactgym.Episode(model, armature=-1.0)
     with pytest.raises(ValueError, match="armature"):
         contactgym.Episode(model, armature=float("nan"))
+
+
+def test_reach_gain_is_validated_and_reset_restores_it(model):
+    paper = (450.0, 15.0, 100.0)
+    for obj in (contactgym.Controller(model), contactgym.Episode(model)):
+        assert obj.reach_gain == paper
+        obj.reach_gain = (300.0, 300.0, 0.0)
+        assert obj.reach_gain == (300.0, 300.0, 0.0)
+        for bad in ((10.0, 20.0, 1.0), (300.0, 0.0, 0.0), (300.0, 300.0, -1.0), (float("nan"), 15.0, 100.0), (float("inf"), 15.0, 1.0)):
+            with pytest.raises(ValueError, match="reach_gain"):
+                obj.reach_gain = bad
+        assert obj.reach_gain == (300.0, 300.0, 0.0)  # a rejected value changes nothing
+    ep = contactgym.Episode(model)
+    ep.reach_gain = (300.0, 300.0, 0.0)
+    ep.reset()
+    assert ep.reach_gain == paper
+
+
+def test_torques_saturate_at_the_effort_limits():
+    # A hard push and a stiff two-hand reach (kp 500) lift the feet while the standing
+    # stack keeps their contacts: the torque limits (51) yield to the infeasible levels
+    # above them and the controller asks for more than the motors give. The simulator
+    # plays at most the effort limits.
+    env = contactgym.WallReachEnv()
+    env.reset(seed=0, options={"push_force": 209.0, "wall_distance": 1.19, "wall_height": 1.77, "wall_yaw": -3.6})
+    env.episode.reach_gain = (500.0, 500.0, 0.0)
+    env.step(3)
+    limits = np.asarray(env.model.effort_limits())
+    asked = 0.0
+    for _ in range(100):
+        if env.episode.step(1)["status"] != "running":
+            break
+        asked = max(asked, float(np.max(np.abs(env.episode.last_control().tau) / limits)))
+        applied = np.asarray(env.episode.applied_tau)
+        assert np.all(np.abs(applied) <= limits), np.max(np.abs(applied) / limits)
+    assert asked > 1.0, "the controller stayed within the limits: the test shows nothing"

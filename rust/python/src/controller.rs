@@ -190,6 +190,18 @@ impl PyController {
         Ok(PyController { ctrl: Controller::new(model.model.clone(), params).map_err(err)? })
     }
 
+    /// Adaptive gain (49) ``(l0, linf, beta)`` of the reach options started from
+    /// now on (default ``(450, 15, 100)``, the paper's).
+    #[getter]
+    fn reach_gain(&self) -> (f64, f64, f64) {
+        self.ctrl.option_params.reach_gain
+    }
+
+    #[setter]
+    fn set_reach_gain(&mut self, gain: (f64, f64, f64)) -> PyResult<()> {
+        set_reach_gain(&mut self.ctrl, gain)
+    }
+
     /// Adds a task. ``kind="pose"``: ``frame``, ``target`` (position), ``rotation``
     /// (3x3 or roll-pitch-yaw), ``mask`` (6 booleans, world ``x y z rx ry rz``);
     /// ``"com"``: ``target``, ``mask`` (3); ``"posture"``: ``target`` (joint
@@ -513,6 +525,17 @@ pub(crate) fn add_contact(
     spec.ramp_time = ramp_time;
     spec.max_normal_force = max_normal_force;
     if established { ctrl.add_established_contact(spec) } else { ctrl.add_contact(spec) }.map_err(err)
+}
+
+/// Sets the adaptive gain (49) `(l0, linf, beta)` of the reach options started
+/// from now on; `ValueError` unless finite with `l0 >= linf > 0` and `beta >= 0`.
+pub(crate) fn set_reach_gain(ctrl: &mut Controller, gain: (f64, f64, f64)) -> PyResult<()> {
+    let (l0, linf, beta) = gain;
+    if !(l0.is_finite() && linf.is_finite() && beta.is_finite() && linf > 0.0 && l0 >= linf && beta >= 0.0) {
+        return Err(PyValueError::new_err(format!("reach_gain = {gain:?}: need finite l0 >= linf > 0 and beta >= 0")));
+    }
+    ctrl.option_params.reach_gain = gain;
+    Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -286,6 +286,12 @@ impl PyEpisode {
     fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         dvec_to_py(py, self.ep.v())
     }
+    /// Joint torques the last tick applied: the controller's saturated at the effort
+    /// limits, plus the torque bias.
+    #[getter]
+    fn applied_tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        dvec_to_py(py, self.ep.applied_torques())
+    }
     #[getter]
     fn time(&self) -> f64 {
         self.ep.time()
@@ -411,6 +417,17 @@ impl PyEpisode {
 
     fn remove_contact(&mut self, name: &str) -> PyResult<()> {
         self.ep.controller_mut().remove_contact(name).map_err(err)
+    }
+
+    /// See ``Controller.reach_gain``; a reset restores the default.
+    #[getter]
+    fn reach_gain(&self) -> (f64, f64, f64) {
+        self.ep.controller().option_params.reach_gain
+    }
+
+    #[setter]
+    fn set_reach_gain(&mut self, gain: (f64, f64, f64)) -> PyResult<()> {
+        ctl::set_reach_gain(self.ep.controller_mut(), gain)
     }
 
     /// See ``Controller.start_option``. A ``reach`` ends with ``"touch"`` when the

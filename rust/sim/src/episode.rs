@@ -393,8 +393,10 @@ pub struct Episode {
     records: EpisodeRecords,
     ticks: u64,
     failed_run: usize,
-    /// Optional torque bias added to the controller's torques (njoints), e.g. actuator faults.
+    /// Optional torque bias added to the controller's (saturated) torques (njoints), e.g. actuator faults.
     torque_bias: Option<DVector<f64>>,
+    /// Actuator saturation per joint (the URDF effort limits; `inf` where none is given).
+    effort: DVector<f64>,
     // Workspace (allocated once).
     data: Data,
     q: DVector<f64>,
@@ -457,6 +459,7 @@ impl Episode {
             ticks: 0,
             failed_run: 0,
             torque_bias: None,
+            effort: model.effort_limits().map(|e| if e > 0.0 { e } else { f64::INFINITY }),
             params,
             model,
         })
@@ -507,14 +510,20 @@ impl Episode {
     pub fn v(&self) -> &DVector<f64> {
         self.world.v()
     }
+    /// The joint torques the last tick applied: the controller's, saturated at the
+    /// effort limits, plus the bias (zeros before the first tick).
+    pub fn applied_torques(&self) -> &DVector<f64> {
+        &self.tau
+    }
     /// The scene the episode was built with (ranges unsampled).
     pub fn scene(&self) -> &Scene {
         &self.scene
     }
 
-    /// Adds `bias` (one entry per joint) to the controller's torques every tick; `None`
-    /// removes it. Not validated here: a non-finite sum ends the episode with
-    /// [`EpisodeStatus::NonFinite`] (the bad-input path of the loop).
+    /// Adds `bias` (one entry per joint) to the controller's torques every tick, after
+    /// their saturation at the effort limits; `None` removes it. Not validated here: a
+    /// non-finite sum ends the episode with [`EpisodeStatus::NonFinite`] (the bad-input
+    /// path of the loop).
     pub fn set_torque_bias(&mut self, bias: Option<&[f64]>) -> Result<()> {
         match bias {
             None => self.torque_bias = None,
@@ -627,7 +636,15 @@ impl Episode {
         }
 
         // 3. torques, checked before anything is applied.
+        // The motors saturate at their effort limits: the controller's torques are
+        // within them whenever the torque limits (51) hold; this matters on the ticks
+        // where a higher level is infeasible (e.g. a foot contact the controller keeps
+        // while the foot has left the floor). The bias (a fault) comes on top. A NaN
+        // stays a NaN (caught below).
         self.tau.copy_from(&out.tau);
+        for (t, &e) in self.tau.iter_mut().zip(self.effort.iter()) {
+            *t = t.clamp(-e, e);
+        }
         if let Some(b) = &self.torque_bias {
             self.tau += b;
         }
