@@ -128,7 +128,7 @@ def test_eval_runs_the_agents_evaluation(tmp_path):
 def test_demo_writes_a_video(tmp_path):
     out = tmp_path / "demo.gif"
     proc = cli("demo", "--policy", "never_reach", "--video", str(out), "--size", "96x72",
-               "--reset-option", "push_force=100")
+               "--reset-option", "push_force=120")
     assert "frames written" in proc.stdout and out.stat().st_size > 1000
     import imageio.v2 as imageio
 

@@ -117,9 +117,9 @@ def test_bad_input_raises_and_the_env_stays_usable():
     for opts in ({"push_force": float("nan")}, {"wall_distance": float("inf")}, {"wall_distance": 9.0}, {"no_such": 1.0}):
         with pytest.raises(ValueError):
             env.reset(seed=0, options=opts)
-    obs, _ = env.reset(seed=0, options={"push_force": 100.0})
+    obs, _ = env.reset(seed=0, options={"push_force": 120.0})
     assert np.all(np.isfinite(obs))
-    # Run to the end (a 100 N push is absorbed: success), then a step without reset.
+    # Run to the end (a 120 N push is absorbed: success), then a step without reset.
     while True:
         obs, r, terminated, truncated, info = env.step(0)
         if terminated or truncated:
@@ -133,7 +133,7 @@ def test_bad_input_raises_and_the_env_stays_usable():
 
 def test_action_masks_follow_the_hands():
     env = contactgym.WallReachEnv()
-    env.reset(seed=0, options={"push_force": 100.0})
+    env.reset(seed=0, options={"push_force": 120.0})
     m = env.action_masks()
     assert m.dtype == bool and m.tolist() == [True, True, True, True, False]
     env.step(1)  # reach left

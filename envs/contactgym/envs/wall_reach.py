@@ -41,8 +41,11 @@ class WallReachEnv(ContactEnv):
     mu 0.7) is made when the simulator detects the touch. The first reach
     removes the CoM and chest tasks (the paper's experiment C does not control
     the CoM): from then on the robot leans on the wall or falls. A reach takes
-    about 0.5-0.8 s to the wall, so it must start as the push begins; walls
-    beyond about 1.25 m are out of reach.
+    about 0.5 s to the wall, so it must start as the push begins (a reach 0.1 s
+    later fails about a third of the time); walls beyond about 1.27 m are out of
+    reach, and reaching for them is a fall, while pushes below about 195 N are
+    absorbed on the feet. An agent that reaches at once for the walls within reach
+    and waits otherwise fails only when a strong push meets a far wall.
 
     **Observation**: see :class:`contactgym.envs.base.ContactEnv` (33 entries);
     the hand targets are the wall points above, set from the start of the
@@ -67,13 +70,20 @@ class WallReachEnv(ContactEnv):
 
     ACTIONS = ("wait", "reach_left", "reach_right", "reach_both", "release")
     RANGES = {
-        "push_force": (100.0, 260.0),
-        "wall_distance": (0.8, 1.3),
+        "push_force": (120.0, 260.0),
+        "wall_distance": (0.8, 1.35),
         "wall_height": (1.6, 2.2),
         "wall_yaw": (-5.0, 5.0),
     }
     push_duration = 0.2
     hand_height = 1.15
+    #: Reach gain: a constant kp = 300 (``(l0, linf, beta) = (300, 300, 0)`` in (49)).
+    #: The paper's adaptive gain (450, 15, 100) is 15 far from the target, too slow
+    #: for a hand to beat the fall to the wall (the head hit the wall first).
+    reach_gain = (300.0, 300.0, 0.0)
+    #: Rotor inertia factor (see :class:`ContactEnv`), higher than the default: it keeps
+    #: the light head and wrist joints stable through the impacts of a catch.
+    armature = 3e-3
     approach = 0.05
     #: A reach gives up balancing on the feet: as in the paper's experiment C the
     #: CoM is no longer controlled (and the chest no longer held upright), so the
@@ -102,6 +112,7 @@ class WallReachEnv(ContactEnv):
         super().reset(seed=seed)
         self.params = self._draw_params(options)
         self._start(self._scene(self.params), settle=0.3)
+        self._episode.reach_gain = self.reach_gain
         for h in HANDS:
             self._hands[h]["target"] = self._hand_target(h)[0]
         self._episode.push("chest", [self.params["push_force"], 0.0, 0.0], duration=self.push_duration)
