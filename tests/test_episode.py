@@ -37,6 +37,9 @@ def test_stands_for_half_a_second(model):
     assert rec["normal_force_sim"][last].sum() == pytest.approx(weight, rel=0.02)
     c = ep.consistency(start=100)
     assert c["normal_force_rel"] < 0.05
+    # The three readings of the qdd agreement (see rust/sim/src/episode.rs); at rest
+    # |qdd_sim| is ~0 and the relative errors are large, so only their presence here.
+    assert all(np.isfinite(c[k]) and c[k] >= 0.0 for k in ("qdd_rel", "qdd_rel_median", "qdd_rel_tick_mean"))
 
 
 def test_push_is_recovered(model):

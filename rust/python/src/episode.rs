@@ -39,6 +39,8 @@ fn consistency_dict<'py>(py: Python<'py>, c: &Consistency) -> PyResult<Bound<'py
     let d = PyDict::new(py);
     d.set_item("ticks", c.ticks)?;
     d.set_item("qdd_rel", c.qdd_rel)?;
+    d.set_item("qdd_rel_median", c.qdd_rel_median)?;
+    d.set_item("qdd_rel_tick_mean", c.qdd_rel_tick_mean)?;
     d.set_item("qdd_err_mean", c.qdd_err_mean)?;
     d.set_item("qdd_sim_mean", c.qdd_sim_mean)?;
     d.set_item("normal_force_rel", c.normal_force_rel)?;
