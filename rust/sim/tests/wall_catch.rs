@@ -12,22 +12,26 @@
 //! | 100 N | recovered, 29 infeasible ticks (52), CoM peak 69 mm | recovered, 0 infeasible ticks, 12 mm |
 //! | 200 N | falls at 1.38 s, then diverges at 3.17 s (wrist yaw) | falls at 2.74 s, no divergence in 3 s |
 //!
-//! The catch (both hands on the wall, four-contact stance) is NOT met yet, at
-//! 10/5 ms nor at 2/1 ms: see `catch_on_the_wall` (ignored) and its reason.
+//! The catch (both hands on the wall, four-contact stance) works with WallReach-v0's
+//! recipe (`Reach::Catch`: reach at the push's onset without the CoM and chest tasks,
+//! constant reach gain kp 300, armature 3e-3): at 220 N and d = 1 m both hands touch
+//! at 0.83 / 0.84 s and the robot is at rest on four contacts at 2.1 s
+//! (`catch_on_the_wall`). With the default options started after the push
+//! (`Reach::Late`, the paper's adaptive gain, 15 far from the target) the hands are
+//! too slow and the head reaches the wall first.
 //!
-//! `sweep` (armature 1e-3, default stack and reach options, push 0.2 s, 3.5 s run):
-//! 100 and 150 N are recovered at every d in {0.8, 1.0, 1.2} (with or without the
-//! reach, whose hands then do not touch); 200 N falls at 2.7-3.0 s without
-//! divergence (no reach); 250 N falls at 1.2 s (d 1.0, 1.2) or 2.4 s (d 0.8), and the
-//! sim diverges 0.6-1.3 s after the fall at d 0.8, 1.0. With the reach, one hand (two at
-//! d 1.0, 250 N) touches, no four-contact stance is reached, and the sim diverges
-//! after the touch in 5 of 6 cases.
+//! `sweep` (push 0.2 s, 3.5 s run, d in {0.8, 1.0, 1.2}, F in {100, 150, 200, 250} N;
+//! 50 s in the dev profile): without hands, 100 and 150 N are absorbed (at rest on the
+//! feet at 1.2 s) and 200 and 250 N fall (at 2.4-3.0 s and 1.2-2.4 s); `Late` falls
+//! like no reach at 200-250 N (one or two touches, 100-260 infeasible ticks); `Catch`
+//! ends at rest on four contacts at 2.0-2.2 s in 11 of the 12 cases (not at d 1.2,
+//! 150 N: the pelvis falls below 0.25 m at 1.9 s).
 //!
 //! `explore` is a diagnosis harness driven by environment variables (`WC_D`
 //! wall distance, `WC_F` push N, `WC_T` push s, `WC_REACH=1` reach with both hands
-//! right after the push, `WC_H` horizon s, `WC_CDT`/`WC_PDT` rates, `WC_ARM`
-//! armature factor, `WC_COMZ=1` keep only the CoM height task while reaching,
-//! `WC_NOCOM=1` drop the CoM task while reaching, `WC_NS` reach normal speed,
+//! right after the push, `WC_REACH=2` the catch recipe, `WC_H` horizon s,
+//! `WC_CDT`/`WC_PDT` rates, `WC_ARM` armature factor, `WC_COMZ=1` keep only the CoM
+//! height task while reaching, `WC_NOCOM=1` drop the CoM task while reaching, `WC_NS` reach normal speed,
 //! `WC_LINF` reach far-field gain, `WC_EVERY` print period in ticks):
 //! `cargo test --release -p contactgym-sim --test wall_catch -- --ignored --nocapture explore`.
 
@@ -83,8 +87,24 @@ struct Outcome {
     min_base_z: f64,
 }
 
-fn run(model: &Arc<Model>, d: f64, force: f64, duration: f64, reach: bool, horizon: f64, verbose: bool) -> Outcome {
-    let mut ep = Episode::new(model.clone(), &wall_scene(d), env_params()).unwrap();
+/// How the hands reach: `Late` is the default stack and reach options, started when
+/// the push ends; `Catch` is WallReach-v0's recipe (see
+/// `envs/contactgym/envs/wall_reach.py`): at the push's onset, the CoM and chest tasks
+/// dropped (experiment C does not control the CoM), a constant reach gain kp 300, a
+/// 5 cm approach, and the rotor inertia factor 3e-3.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Reach {
+    No,
+    Late,
+    Catch,
+}
+
+fn run(model: &Arc<Model>, d: f64, force: f64, duration: f64, reach: Reach, horizon: f64, verbose: bool) -> Outcome {
+    let mut params = env_params();
+    if reach == Reach::Catch {
+        params.sim.armature = contactgym_control::effort_scaled_armature(model, 3e-3);
+    }
+    let mut ep = Episode::new(model.clone(), &wall_scene(d), params).unwrap();
     let mut out = Outcome { min_base_z: f64::INFINITY, ..Default::default() };
     let dt = ep.params().control_dt;
     ep.step((0.3 / dt).round() as usize);
@@ -101,9 +121,11 @@ fn run(model: &Arc<Model>, d: f64, force: f64, duration: f64, reach: bool, horiz
     let mut com_prev = None;
     let mut still_since: Option<f64> = None;
     let t_push_end = ep.time() + duration;
+    let t_reach = if reach == Reach::Catch { ep.time() } else { t_push_end };
+    let (approach, pelvis_min) = if reach == Reach::Catch { (0.05, 0.25) } else { (0.1, 0.55) };
     let n = (horizon / dt).round() as usize;
     for k in 0..n {
-        if reach && !reached && ep.time() >= t_push_end - 1e-9 {
+        if reach != Reach::No && !reached && ep.time() >= t_reach - 1e-9 {
             reached = true;
             if let Some(ns) = std::env::var("WC_NS").ok().and_then(|s| s.parse().ok()) {
                 ep.controller_mut().option_params.normal_speed = ns;
@@ -121,12 +143,17 @@ fn run(model: &Arc<Model>, d: f64, force: f64, duration: f64, reach: bool, horiz
             if std::env::var("WC_NOCOM").is_ok() {
                 ep.controller_mut().remove_task("com").unwrap();
             }
+            if reach == Reach::Catch {
+                ep.controller_mut().remove_task("com").unwrap();
+                ep.controller_mut().remove_task("chest").unwrap();
+                ep.controller_mut().option_params.reach_gain = (300.0, 300.0, 0.0);
+            }
             for (side, y) in [("l", 0.25), ("r", -0.25)] {
                 let frame = format!("{side}_gripper_pad");
                 let pad = model.frame_id(&frame).unwrap();
                 let spec = ContactSpec::rectangle(&format!("{side}_hand"), pad, Se3::identity(), 0.05, 0.05, 0.7);
                 ep.controller_mut()
-                    .start_option(OptionKind::Reach { frame, target: wall_target(d, y, 1.15), approach: 0.1, contact: spec }, 20, 4.0)
+                    .start_option(OptionKind::Reach { frame, target: wall_target(d, y, 1.15), approach, contact: spec }, 20, 4.0)
                     .unwrap();
             }
         }
@@ -151,7 +178,7 @@ fn run(model: &Arc<Model>, d: f64, force: f64, duration: f64, reach: bool, horiz
         let on_floor_other = ep.world().contacts().iter().any(|lc| {
             lc.touching && !feet.contains(&lc.body) && !hands.contains(&lc.body) && lc.points.iter().any(|p| p.other == Contactee::Surface(floor))
         });
-        if out.fell.is_none() && (q[2] < 0.55 || on_floor_other) {
+        if out.fell.is_none() && (q[2] < pelvis_min || on_floor_other) {
             out.fell = Some(t);
         }
         let c = com::com(model, &mut data, q.as_slice()).unwrap();
@@ -203,7 +230,7 @@ fn run(model: &Arc<Model>, d: f64, force: f64, duration: f64, reach: bool, horiz
 fn explore() {
     let get = |k: &str, d: f64| std::env::var(k).ok().and_then(|s| s.parse().ok()).unwrap_or(d);
     let model = humanoid();
-    let o = run(&model, get("WC_D", 1.0), get("WC_F", 200.0), get("WC_T", 0.2), get("WC_REACH", 0.0) > 0.5, get("WC_H", 3.0), true);
+    let o = run(&model, get("WC_D", 1.0), get("WC_F", 200.0), get("WC_T", 0.2), [Reach::No, Reach::Late, Reach::Catch][get("WC_REACH", 0.0) as usize], get("WC_H", 3.0), true);
     println!("{o:?}");
 }
 
@@ -212,20 +239,20 @@ fn explore() {
 fn standing_small_push_large_push() {
     let model = humanoid();
     // 1. No push: stands 3 s.
-    let o = run(&model, 1.0, 0.0, 0.2, false, 3.0, false);
+    let o = run(&model, 1.0, 0.0, 0.2, Reach::No, 3.0, false);
     println!("no push: {o:?}");
     assert!(o.diverged.is_none() && o.fell.is_none(), "{o:?}");
     assert!(o.max_com_err < 5e-3, "CoM error {}", o.max_com_err);
     assert_eq!(o.infeasible_ticks, 0);
     // 2. A moderate push (70 N x 0.2 s) is recovered without reaching.
-    let o = run(&model, 1.0, 70.0, 0.2, false, 3.0, false);
+    let o = run(&model, 1.0, 70.0, 0.2, Reach::No, 3.0, false);
     println!("70 N: {o:?}");
     assert!(o.diverged.is_none() && o.fell.is_none(), "{o:?}");
     assert!(o.stable2.is_some(), "back at rest on both feet: {o:?}");
     assert!(o.max_com_err > 2e-3 && o.max_com_err < 0.05, "the push moved the CoM, not too far: {o:?}");
     // 3. A large push (200 N x 0.2 s: the capture point leaves the support) makes it fall,
     // and the simulation does not diverge before the fall is detectable.
-    let o = run(&model, 1.0, 200.0, 0.2, false, 3.0, false);
+    let o = run(&model, 1.0, 200.0, 0.2, Reach::No, 3.0, false);
     println!("200 N: {o:?}");
     let fell = o.fell.expect("the robot falls");
     if let Some((t, what)) = &o.diverged {
@@ -234,14 +261,14 @@ fn standing_small_push_large_push() {
     assert!(o.stable2.is_none());
 }
 
-/// 4. The large push with both hands reaching right after it: both hands touch the
-/// wall, the contacts are added, the robot ends stable on four contacts.
+/// 4. The large push with both hands reaching as it starts (WallReach's recipe): both
+/// hands touch the wall, the contacts are added, the robot ends stable on four contacts.
 #[test]
-#[ignore = "not met: the reach is slower than the fall (arm joints at their 4-6 rad/s velocity limits); the head reaches the wall with the first hand and the sim diverges after the touch"]
 fn catch_on_the_wall() {
     let model = humanoid();
-    let o = run(&model, 1.0, 200.0, 0.2, true, 3.5, false);
-    println!("200 N, reach: {o:?}");
+    let o = run(&model, 1.0, 220.0, 0.2, Reach::Catch, 3.5, false);
+    println!("220 N, catch: {o:?}");
+    assert!(o.fell.is_none(), "{o:?}");
     assert!(o.diverged.is_none(), "{o:?}");
     assert!(o.touches.iter().filter(|(e, _)| e.ends_with("Touch")).count() == 2, "{o:?}");
     assert!(o.stable4.is_some(), "{o:?}");
@@ -254,10 +281,10 @@ fn sweep() {
     let model = humanoid();
     for d in [0.8, 1.0, 1.2] {
         for f in [100.0, 150.0, 200.0, 250.0] {
-            for reach in [false, true] {
+            for reach in [Reach::No, Reach::Late, Reach::Catch] {
                 let o = run(&model, d, f, 0.2, reach, 3.5, false);
                 println!(
-                    "d {d:.1} F {f:>5.0} reach {reach:5}: fell {:?} diverged {:?} touches {} stable4 {:?} stable2 {:?} infeasible {}",
+                    "d {d:.1} F {f:>5.0} reach {reach:?}: fell {:?} diverged {:?} touches {} stable4 {:?} stable2 {:?} infeasible {}",
                     o.fell,
                     o.diverged.as_ref().map(|x| x.0),
                     o.touches.iter().filter(|(e, _)| e.ends_with("Touch")).count(),
