@@ -5,11 +5,8 @@
 
 mod common;
 
-use common::{random_hierarchy, Spec};
+use common::{random_hierarchy, slack_gaps, Spec, TOL};
 use contactgym_hqp::{cascade, ActiveSetSolver, Options, Status};
-
-/// Relative tolerance on each level's slack norm, times the problem scale.
-const TOL: f64 = 1e-6;
 
 #[test]
 fn backends_agree_on_random_hierarchies() {
@@ -38,14 +35,13 @@ fn backends_agree_on_random_hierarchies() {
             failures.push(format!("seed {seed}: clarabel status {:?}", reference.status));
             continue;
         }
-        let scale = h.scale() * (1.0 + reference.x.amax());
-        for (k, (a, b)) in native.slack_norms().iter().zip(reference.slack_norms()).enumerate() {
-            let rel = (a - b).abs() / scale;
-            if b > TOL * scale {
+        for g in slack_gaps(&h, &native, &reference) {
+            let (k, rel) = (g.level, g.rel);
+            if g.infeasible {
                 infeasible_levels += 1;
             }
             if rel > TOL {
-                failures.push(format!("seed {seed} (n {}, level {k}): native {a:.9e} clarabel {b:.9e}", h.n));
+                failures.push(format!("seed {seed} (n {}, level {k}): native {:.9e} clarabel {:.9e}", h.n, g.native, g.reference));
                 break;
             }
             if rel > worst.0 {

@@ -5,20 +5,13 @@
 //! clarabel cascade agree on such hierarchies, with the untransformed levels in
 //! the middle of the hierarchy as well as at its end, feasible or not.
 
+mod common;
+
+use common::{gaussian, slack_gaps, TOL};
 use contactgym_hqp::{cascade, ActiveSetSolver, Hierarchy, Level, Options, Status};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-/// Relative tolerance on each level's slack norm, times the problem scale (as
-/// in `agreement.rs`).
-const TOL: f64 = 1e-6;
-
-fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
-    let u: f64 = rng.random_range(1e-12..1.0);
-    let v: f64 = rng.random();
-    (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-}
 
 /// `m` random rows supported on columns `0..e` of `n`, with random bounds
 /// around `A x0` (equalities, two- and one-sided inequalities), or around
@@ -73,16 +66,14 @@ fn backends_agree_when_levels_add_no_direction_by_sparsity() {
             failures.push(format!("seed {seed}: native {:?}, clarabel {:?}", native.status, reference.status));
             continue;
         }
-        let scale = h.scale() * (1.0 + reference.x.amax());
-        for (k, (a, b)) in native.slack_norms().iter().zip(reference.slack_norms()).enumerate() {
-            let rel = (a - b).abs() / scale;
-            if b > TOL * scale {
+        for g in slack_gaps(&h, &native, &reference) {
+            if g.infeasible {
                 infeasible += 1;
             }
-            if rel > TOL {
-                failures.push(format!("seed {seed} (n {}, level {k}): native {a:.9e} clarabel {b:.9e}", h.n));
+            if g.rel > TOL {
+                failures.push(format!("seed {seed} (n {}, level {}): native {:.9e} clarabel {:.9e}", h.n, g.level, g.native, g.reference));
             }
-            worst = worst.max(rel);
+            worst = worst.max(g.rel);
         }
     }
     println!("300 hierarchies, {infeasible} infeasible levels, worst relative slack-norm gap {worst:.2e}");

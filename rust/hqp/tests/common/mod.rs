@@ -2,7 +2,7 @@
 // Each test binary uses part of these helpers.
 #![allow(dead_code)]
 
-use contactgym_hqp::{Hierarchy, Level};
+use contactgym_hqp::{Hierarchy, Level, Solution};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -16,11 +16,39 @@ pub struct Spec {
     pub equalities_only: bool,
 }
 
-fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
-    // Box-Muller.
+/// A standard normal draw (Box-Muller).
+pub fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
     let u: f64 = rng.random_range(1e-12..1.0);
     let v: f64 = rng.random();
     (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+}
+
+/// Relative tolerance of the backend comparisons on each level's slack norm, times
+/// the problem scale.
+pub const TOL: f64 = 1e-6;
+
+/// One level of a native/reference comparison.
+pub struct SlackGap {
+    pub level: usize,
+    pub native: f64,
+    pub reference: f64,
+    /// `|native - reference| / scale`, with `scale = h.scale() (1 + |x_ref|_inf)`.
+    pub rel: f64,
+    /// The reference's slack is above `TOL * scale`: the level is infeasible.
+    pub infeasible: bool,
+}
+
+/// Per level, how the native solution's optimal slack norm compares with the
+/// reference cascade's.
+pub fn slack_gaps(h: &Hierarchy, native: &Solution, reference: &Solution) -> Vec<SlackGap> {
+    let scale = h.scale() * (1.0 + reference.x.amax());
+    native
+        .slack_norms()
+        .into_iter()
+        .zip(reference.slack_norms())
+        .enumerate()
+        .map(|(level, (a, b))| SlackGap { level, native: a, reference: b, rel: (a - b).abs() / scale, infeasible: b > TOL * scale })
+        .collect()
 }
 
 fn gaussian_matrix(rng: &mut ChaCha8Rng, r: usize, c: usize) -> DMatrix<f64> {
