@@ -288,8 +288,8 @@ impl PyEpisode {
     fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         dvec_to_py(py, self.ep.v())
     }
-    /// Joint torques the last tick applied: the controller's saturated at the effort
-    /// limits, plus the torque bias.
+    /// Joint torques of the last tick: the controller's saturated at the effort
+    /// limits, plus the torque bias (not applied if non-finite: the episode ended).
     #[getter]
     fn applied_tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         dvec_to_py(py, self.ep.applied_torques())

@@ -510,8 +510,9 @@ impl Episode {
     pub fn v(&self) -> &DVector<f64> {
         self.world.v()
     }
-    /// The joint torques the last tick applied: the controller's, saturated at the
-    /// effort limits, plus the bias (zeros before the first tick).
+    /// The joint torques of the last tick: the controller's, saturated at the effort
+    /// limits, plus the bias (zeros before the first tick; not applied if they ended
+    /// the episode as non-finite).
     pub fn applied_torques(&self) -> &DVector<f64> {
         &self.tau
     }
