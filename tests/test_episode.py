@@ -159,3 +159,17 @@ def test_torques_saturate_at_the_effort_limits():
         applied = np.asarray(env.episode.applied_tau)
         assert np.all(np.abs(applied) <= limits), np.max(np.abs(applied) / limits)
     assert asked > 1.0, "the controller stayed within the limits: the test shows nothing"
+
+
+def test_robustness_every_computes_the_criterion_on_the_ticks_it_names(model):
+    ep = contactgym.Episode(model, robustness_every=4)
+    for _ in range(3):
+        out = ep.step(6)
+        assert np.isfinite(out["robustness"]) and out["robustness"] > 0  # the step's last tick computes it
+    r = ep.records()["robustness"]
+    computed = np.isfinite(r)
+    ticks = np.arange(len(r))
+    assert np.array_equal(computed, (ticks % 4 == 0) | (ticks % 6 == 5))
+    assert np.isfinite(ep.last_control().robustness)
+    with pytest.raises(ValueError, match="robustness_every"):
+        contactgym.Episode(model, robustness_every=0)

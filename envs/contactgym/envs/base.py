@@ -151,6 +151,9 @@ class ContactEnv(gym.Env):
             self_collisions=False,
             forces_first=True,
             armature=self.armature,
+            # The criterion (observation entry 27, info) is read once per decision:
+            # computed on each step call's last tick only.
+            robustness_every=self.ticks_per_decision,
         )
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(self.OBS_SIZE,), dtype=np.float32)
         self.action_space = spaces.Discrete(len(self.ACTIONS))

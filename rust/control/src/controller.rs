@@ -173,7 +173,8 @@ pub struct ControlOutput {
     pub tick_time_us: f64,
     /// ZMP of coplanar contacts (VI-A), if any.
     pub zmp: Option<Vector3<f64>>,
-    /// Robustness criterion VI-C (0 with no contact interior).
+    /// Robustness criterion VI-C (0 with no contact interior; NaN on a tick that
+    /// does not compute it, see [`Controller::set_robustness`]).
     pub robustness: f64,
     /// Base wrench `psi* = A_u qdd + b_u` (base axes).
     pub base_wrench: Vector6<f64>,
@@ -209,6 +210,8 @@ pub struct Controller {
     pub(crate) hierarchy: Hierarchy,
     solver: ActiveSetSolver,
     robustness: Robustness,
+    /// Whether the ticks compute the robustness criterion (see [`Controller::set_robustness`]).
+    robustness_on: bool,
     generators: Vec<Vector6<f64>>,
     layout: Vec<(LevelKind, usize)>,
     output: ControlOutput,
@@ -245,6 +248,7 @@ impl Controller {
             hierarchy: Hierarchy { n: nv, levels: Vec::new() },
             solver,
             robustness: Robustness::default(),
+            robustness_on: true,
             generators: Vec::new(),
             layout: Vec::new(),
             output: ControlOutput { tau: DVector::zeros(nj), ddq: DVector::zeros(nv), ..Default::default() },
@@ -298,6 +302,21 @@ impl Controller {
 
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
+    }
+
+    /// Whether the next ticks compute the robustness criterion VI-C (default
+    /// on). Off, [`ControlOutput::robustness`] is NaN; nothing else changes (the
+    /// criterion is an indicator, not part of the control law). The criterion's
+    /// cone facets cost milliseconds once contacts move (four contacts: 64
+    /// generators), so a caller that reads it only now and then, such as an
+    /// environment at its decision rate, turns it on for those ticks only.
+    pub fn set_robustness(&mut self, on: bool) {
+        self.robustness_on = on;
+    }
+
+    /// Whether the ticks compute the robustness criterion (see [`Controller::set_robustness`]).
+    pub fn robustness_on(&self) -> bool {
+        self.robustness_on
     }
 
     pub fn output(&self) -> &ControlOutput {
@@ -566,7 +585,7 @@ impl Controller {
             b: &self.b,
             m: &self.m,
             base: self.data.omi[0],
-            robustness: &mut self.robustness,
+            robustness: if self.robustness_on { Some(&mut self.robustness) } else { None },
             generators: &mut self.generators,
             output: &mut self.output,
         };
@@ -774,7 +793,8 @@ struct Extract<'a> {
     b: &'a DVector<f64>,
     m: &'a DMatrix<f64>,
     base: Se3,
-    robustness: &'a mut Robustness,
+    /// `None`: the criterion is not computed this tick.
+    robustness: Option<&'a mut Robustness>,
     generators: &'a mut Vec<Vector6<f64>>,
     output: &'a mut ControlOutput,
 }
@@ -840,8 +860,10 @@ impl Extract<'_> {
         } else {
             None
         };
-        self.output.robustness =
-            self.robustness.evaluate(self.generators, &self.base, &self.output.base_wrench, self.params.characteristic_length);
+        self.output.robustness = match self.robustness.as_deref_mut() {
+            Some(r) => r.evaluate(self.generators, &self.base, &self.output.base_wrench, self.params.characteristic_length),
+            None => f64::NAN,
+        };
         let mut status = solver_status;
         for (k, kind) in self.kinds.iter().enumerate() {
             let w = sol.slacks[k].norm();

@@ -13,8 +13,14 @@
 //! `K` depends on the base placement, but expressed in world axes at the world
 //! origin it only depends on where the contacts are. Its facets are therefore
 //! computed in world coordinates ([`crate::cone::facets`]) when the contacts
-//! change or move (by more than 1 mm), and mapped to base coordinates each tick:
-//! `a_base ~ X^T a_world` for the force map `X` from base to world.
+//! change, or move by more than [`FACET_REFRESH`] from where the facets were
+//! computed, and mapped to base coordinates each tick: `a_base ~ X^T a_world`
+//! for the force map `X` from base to world. The facets cost milliseconds with
+//! four contacts (64 generators, ~550 facets), against ~0.1 ms for the rest of
+//! the tick, and in the closed loop the hands on a wall slide and turn by
+//! millimetres and milliradians per tick, so they are then recomputed almost
+//! every tick: [`crate::Controller::set_robustness`] lets a caller compute the
+//! criterion only on the ticks it reads.
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
@@ -45,6 +51,12 @@ fn force_map(m: &Se3) -> Matrix6<f64> {
     x
 }
 
+/// Motion of a generator wrench `g` (world axes, world origin) that makes the
+/// facets be recomputed: `|g - g_cached| > FACET_REFRESH (1 + |g|)`. With
+/// `|g| ~ 1.2` and contacts within ~1.5 m of the origin this is a contact
+/// translation of about 2 mm or a rotation of about 2 mrad.
+pub const FACET_REFRESH: f64 = 1e-3;
+
 /// Cached facets of the contact wrench cone and the robustness criterion.
 #[derive(Clone, Debug, Default)]
 pub struct Robustness {
@@ -53,21 +65,29 @@ pub struct Robustness {
     /// Unit facet normals in scaled world coordinates (`None`: empty interior).
     facets: Option<Vec<DVector<f64>>>,
     length: f64,
+    /// How many times the facets were computed.
+    refreshes: usize,
 }
 
 impl Robustness {
-    /// Updates the cached facets if the generator wrenches changed by more than
-    /// the equivalent of 1 mm, then returns the criterion for `psi_base` (the base
+    /// How many times the facets were computed (a diagnostic of the cache).
+    pub fn refreshes(&self) -> usize {
+        self.refreshes
+    }
+
+    /// Updates the cached facets if the generator wrenches moved by more than
+    /// [`FACET_REFRESH`], then returns the criterion for `psi_base` (the base
     /// wrench in base axes) with the base at `base`.
     pub fn evaluate(&mut self, generators: &[Vector6<f64>], base: &Se3, psi_base: &Vector6<f64>, length: f64) -> f64 {
         let moved = self.key.len() != generators.len()
             || self.length != length
-            || self.key.iter().zip(generators).any(|(a, b)| (a - b).norm() > 1e-3 * (1.0 + b.norm()));
+            || self.key.iter().zip(generators).any(|(a, b)| (a - b).norm() > FACET_REFRESH * (1.0 + b.norm()));
         if moved {
             let g = DMatrix::from_fn(6, generators.len(), |r, c| scaled(&generators[c], length)[r]);
             self.facets = if generators.is_empty() { None } else { crate::cone::facets(&g, 1e-9) };
             self.key = generators.to_vec();
             self.length = length;
+            self.refreshes += 1;
         }
         let Some(facets) = &self.facets else { return 0.0 };
         // a_w . S X psi_b = (X^T S a_w) . psi_b; distances in the scaled base coordinates.

@@ -14,7 +14,7 @@
 
 mod common;
 
-use contactgym_control::indicators::{zmp, Robustness};
+use contactgym_control::indicators::{zmp, Robustness, FACET_REFRESH};
 use contactgym_control::ContactSpec;
 use contactgym_dynamics::spatial::Se3;
 use contactgym_hqp::{ActiveSetSolver, Backend, Hierarchy, Level, Options};
@@ -371,4 +371,27 @@ fn proposition_vi1_force_feasibility_iff_zmp_in_the_foot() {
         println!("Prop. VI.1, c^z = {cz}: {inside} feasible with the ZMP inside, {outside} infeasible with the ZMP outside, {skipped} skipped in the 1 mm band");
         assert!(inside >= 150 && outside >= 150, "{inside} inside, {outside} outside");
     }
+}
+
+#[test]
+fn facets_are_cached_until_a_generator_moves_beyond_the_threshold() {
+    let (_, gens) = configurations().swap_remove(1);
+    let psi = gens.iter().fold(Vector6::zeros(), |acc, g| acc + g * 10.0);
+    let mut rob = Robustness::default();
+    let r0 = rob.evaluate(&gens, &Se3::identity(), &psi, 1.0);
+    assert_eq!(rob.refreshes(), 1);
+    assert!(r0 > 0.0);
+    // The same generators, and the generators scaled within the threshold: cached.
+    assert_eq!(rob.evaluate(&gens, &Se3::identity(), &psi, 1.0), r0);
+    let within: Vec<Vector6<f64>> = gens.iter().map(|g| g * (1.0 + 0.5 * FACET_REFRESH)).collect();
+    assert_eq!(rob.evaluate(&within, &Se3::identity(), &psi, 1.0), r0);
+    assert_eq!(rob.refreshes(), 1);
+    // The right foot moved 1 cm forward (moments change by ~1e-2 |g|): recomputed,
+    // and equal to a fresh evaluation.
+    let mut moved = contact_generators(&foot("l"), &Se3::new(yaw(0.1), Vector3::new(0.0, 0.1, 0.0)));
+    moved.extend(contact_generators(&foot("r"), &Se3::new(yaw(-0.15), Vector3::new(0.07, -0.11, 0.0))));
+    let r1 = rob.evaluate(&moved, &Se3::identity(), &psi, 1.0);
+    assert_eq!(rob.refreshes(), 2);
+    assert_eq!(r1, Robustness::default().evaluate(&moved, &Se3::identity(), &psi, 1.0));
+    assert!(r1 != r0);
 }

@@ -94,7 +94,10 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
 /// solver substeps), ``failed_ticks`` (consecutive non-ok controller ticks that end
 /// the episode), ``record``/``record_vectors``, ``self_collisions``, ``forces_first``
 /// (the contact-force level above the non-motion level), ``armature=k`` (every joint a
-/// rotor inertia ``k * effort_limit`` kg m^2, in the simulator and the controller; 0 = none).
+/// rotor inertia ``k * effort_limit`` kg m^2, in the simulator and the controller; 0 = none),
+/// ``robustness_every=k`` (the robustness criterion VI-C is computed on ticks whose count
+/// is a multiple of ``k`` and on the last tick of every ``step`` call, NaN on the others;
+/// 1 = every tick: its cone facets take milliseconds per tick while hands slide on a wall).
 #[pyclass(name = "Episode", module = "contactgym._core", unsendable)]
 pub struct PyEpisode {
     pub(crate) ep: Episode,
@@ -104,7 +107,8 @@ pub struct PyEpisode {
 impl PyEpisode {
     #[new]
     #[pyo3(signature = (model, scene_path = None, control_dt = 2e-3, physics_dt = 1e-3, seed = None, substeps = 1,
-        failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false, armature = 0.0))]
+        failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false, armature = 0.0,
+        robustness_every = 1))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &PyModel,
@@ -119,6 +123,7 @@ impl PyEpisode {
         self_collisions: bool,
         forces_first: bool,
         armature: f64,
+        robustness_every: usize,
     ) -> PyResult<Self> {
         if !(armature.is_finite() && armature >= 0.0) {
             return Err(PyValueError::new_err(format!("armature must be finite and >= 0 (got {armature})")));
@@ -136,6 +141,7 @@ impl PyEpisode {
             failed_ticks,
             record,
             record_vectors,
+            robustness_every,
         };
         let mut ep = Episode::new(model.model.clone(), &scene, params).map_err(sim_err)?;
         if let Some(s) = seed {

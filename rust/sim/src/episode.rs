@@ -106,6 +106,13 @@ pub struct EpisodeParams {
     pub record: bool,
     /// Also record the full predicted and simulated `qdd` vectors (nv per tick).
     pub record_vectors: bool,
+    /// The robustness criterion VI-C is computed every `robustness_every` ticks
+    /// (those whose tick count is a multiple of it) and on the last tick of every
+    /// [`Episode::step`] call; on the other ticks the controller skips it (NaN in
+    /// its output and in the records). 1 (the default): every tick. Its cone
+    /// facets take milliseconds a tick while hands slide on a wall, far more than
+    /// the rest of the tick; the environments read it once per decision.
+    pub robustness_every: usize,
 }
 
 impl Default for EpisodeParams {
@@ -118,6 +125,7 @@ impl Default for EpisodeParams {
             failed_ticks: 10,
             record: true,
             record_vectors: false,
+            robustness_every: 1,
         }
     }
 }
@@ -138,6 +146,9 @@ impl EpisodeParams {
         }
         if self.failed_ticks == 0 {
             return bad("failed_ticks", "must be >= 1".into());
+        }
+        if self.robustness_every == 0 {
+            return bad("robustness_every", "must be >= 1".into());
         }
         Ok(n as usize)
     }
@@ -200,7 +211,8 @@ pub struct EpisodeRecords {
     pub physics_time_us: Vec<f64>,
     /// HQP iterations.
     pub iterations: Vec<u32>,
-    /// Robustness criterion VI-C.
+    /// Robustness criterion VI-C (NaN on the ticks that skip it, see
+    /// [`EpisodeParams::robustness_every`]).
     pub robustness: Vec<f64>,
     /// `|qdd_pred - qdd_sim|`, `|qdd_sim|`, `|qdd_pred|` (Euclidean, all nv rows).
     pub qdd_err: Vec<f64>,
@@ -595,10 +607,12 @@ impl Episode {
         if self.params.record && self.status.is_running() {
             self.records.reserve(n_ticks, self.model.nv, self.params.record_vectors, self.ctrl.contacts().len());
         }
-        for _ in 0..n_ticks {
+        let every = self.params.robustness_every as u64;
+        for i in 0..n_ticks {
             if !self.status.is_running() {
                 break;
             }
+            self.ctrl.set_robustness(every <= 1 || i + 1 == n_ticks || self.ticks % every == 0);
             self.tick();
         }
         &self.status
@@ -610,6 +624,7 @@ impl Episode {
         self.v.copy_from(self.world.v());
         let t0 = self.world.time();
         let record = self.params.record;
+        let robustness_on = self.ctrl.robustness_on();
         let com_now = if record { com::com(&model, &mut self.data, self.q.as_slice()).unwrap_or_else(|_| Vector3::zeros()) } else { Vector3::zeros() };
 
         // 1-2. the controller.
@@ -721,7 +736,13 @@ impl Episode {
             r.tick_time_us.push(out.tick_time_us);
             r.physics_time_us.push(physics_us);
             r.iterations.push(out.iterations as u32);
-            r.robustness.push(if out.robustness.is_finite() { out.robustness } else { 0.0 });
+            r.robustness.push(if !robustness_on {
+                f64::NAN
+            } else if out.robustness.is_finite() {
+                out.robustness
+            } else {
+                0.0
+            });
             r.qdd_err.push(e2.sqrt());
             r.qdd_sim_norm.push(s2.sqrt());
             r.qdd_pred_norm.push(p2.sqrt());

@@ -336,3 +336,40 @@ fn deterministic_bitwise() {
     let rc = run(&mut a);
     assert_eq!(ra, rc, "after reset");
 }
+
+/// `robustness_every`: the criterion is computed on the ticks whose count is a
+/// multiple of it and on the last tick of every `step` call (NaN elsewhere), with
+/// the values it has when computed every tick (to `FACET_REFRESH m g`: the cached
+/// facets may come from different ticks, within `FACET_REFRESH` of the generators,
+/// and the criterion is a distance to a facet from `psi*`, `|psi*| ~ m g`), and nothing else changes
+/// (the trajectories are bitwise identical: the criterion is not in the control law).
+#[test]
+fn robustness_every_skips_the_criterion_and_nothing_else() {
+    use contactgym_control::indicators::FACET_REFRESH;
+    let model = humanoid();
+    let weight = 9.81 * model.mass();
+    let run = |every: usize| {
+        let params = EpisodeParams { robustness_every: every, ..EpisodeParams::default() };
+        let mut ep = Episode::new(model.clone(), &Scene::flat_floor(0.8), params).unwrap();
+        let chest = model.body_id("chest").unwrap();
+        ep.push(chest, Vector3::zeros(), Vector3::new(40.0, 15.0, 0.0), 0.1).unwrap();
+        for _ in 0..20 {
+            assert!(ep.step(7).is_running());
+        }
+        (ep.records().robustness.clone(), ep.q().clone(), ep.v().clone())
+    };
+    let (r1, q1, v1) = run(1);
+    let (r5, q5, v5) = run(5);
+    assert_eq!((q1, v1), (q5, v5), "the trajectories differ");
+    assert_eq!(r1.len(), 140);
+    for (k, (a, b)) in r1.iter().zip(&r5).enumerate() {
+        assert!(a.is_finite(), "tick {k}: robustness {a}");
+        if k % 5 == 0 || k % 7 == 6 {
+            assert!((a - b).abs() <= FACET_REFRESH * weight, "tick {k}: computed every tick {a}, every 5 {b}");
+        } else {
+            assert!(b.is_nan(), "tick {k} should skip the criterion: {b}");
+        }
+    }
+    let bad = EpisodeParams { robustness_every: 0, ..EpisodeParams::default() };
+    assert!(Episode::new(model.clone(), &Scene::flat_floor(0.8), bad).is_err());
+}
