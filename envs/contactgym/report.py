@@ -4,10 +4,11 @@ as scripted runs of the controller options in the closed loop, with figures
 paper's.
 
 * **A, swing** (VII-B): the head tracks ``x_c + 5 cm sin(2 pi f t)`` (gain 250)
-  on 4 cm support squares under the ankles, cases 2pt-low (0.3 Hz), 2pt-medium
-  (0.56 Hz), 3pt-medium and 3pt-high (0.56 / 0.9 Hz with the right-gripper
-  contact on a table). Figures: ZMP x against time (paper Fig. 4) and the
-  controller's computation time per tick (Fig. 6).
+  on 4 cm support squares under the ankles (:class:`SwingEnv`, the paper's stack
+  and its departures), cases 2pt-low (0.3 Hz), 2pt-medium (0.56 Hz), 3pt-medium
+  and 3pt-high (0.56 / 0.9 Hz with the right-gripper contact on a table, made
+  before the swing). Figures: the ZMP x of the feet's contact forces against
+  time (paper Fig. 4) and the controller's computation time per tick (Fig. 6).
 * **B, armchair** (VII-C): look left and grasp the left armrest from 10 cm
   above, the same on the right, then lower the pelvis to the seat. Figures:
   normalized joint positions, vertical forces, CoM, robustness (Figs. 9-12).
@@ -49,64 +50,109 @@ def _plt():
 
 # ---------------------------------------------------------------- A: swing
 SWING_CASES = (("2pt-low", 0.3, False), ("2pt-medium", 0.56, False), ("3pt-medium", 0.56, True), ("3pt-high", 0.9, True))
+#: Experiment A: the hand contact is made during this lead before the swing starts (every case waits it).
+SWING_LEAD = 3.0
+#: The saturation share is measured from this long after the swing starts (the start transient excluded).
+SWING_TRANSIENT = 1.5
+#: Sampling rate of experiment A: one env step per chunk of the head reference (2 ticks of 10 ms).
+SWING_SAMPLE_HZ = 50.0
+#: A ZMP within this distance of the square's front or back edge is saturated, m.
+SATURATION_TOL = 5e-4
+
+
+def feet_zmp(ctrl) -> np.ndarray | None:
+    """The ZMP of the feet's contact forces (controller): the centre of pressure
+    ``sum_i f_i p_i / sum_i f_i`` of the normal forces at the feet's contact
+    vertices, eq. (41) of seed 002. Without the hand contact it is the robot's
+    ZMP; with it, it is the point Fig. 4 of the paper tracks on the feet's
+    squares while the hand carries the rest of the load. ``None`` when the feet
+    carry no force."""
+    p, f = np.zeros(3), 0.0
+    for name, verts, forces in zip(ctrl.contact_names, ctrl.vertex_positions, ctrl.normal_forces):
+        if contact_slot(name) in (0, 1):
+            p += np.asarray(forces) @ np.asarray(verts)
+            f += float(np.sum(forces))
+    return p / f if f > 1e-6 else None
+
+
+def saturation_share(zmp_x: np.ndarray, half: float, tol: float = SATURATION_TOL, side: int = 0) -> float:
+    """Share of the samples with the ZMP (x, from the squares' centre) within
+    ``tol`` of the front (``side`` 1), back (-1) or either (0) edge of a support
+    of half-length ``half``: the contact constraint (38) of the feet is
+    saturated there."""
+    x = np.abs(zmp_x) if side == 0 else side * np.asarray(zmp_x)
+    return float(np.mean(x >= half - tol))
+
+
+def run_swing_case(freq: float, hand: bool, duration: float, seed: int = 0) -> dict:
+    """One case of experiment A: ``SWING_LEAD`` s standing (the right gripper
+    reaching the table and making contact if ``hand``), then ``duration`` s of
+    head swing at ``freq`` Hz. Sampled every chunk of the head reference (20 ms):
+    the feet's ZMP x from the squares' centre (:func:`feet_zmp`) and the head's
+    tracking error (mean over the window is ``head_error``, m); per tick: the
+    controller's tick time. ``hand_slip`` is the pad's horizontal displacement
+    from its touch to the end, m."""
+    env = SwingEnv(decision_hz=SWING_SAMPLE_HZ, time_limit=SWING_LEAD + duration + 1.0)
+    env.reset(seed=seed, options={"frequency": freq, "amplitude": 0.05, "swing_start": SWING_LEAD})
+    q = env.episode.q
+    centre = 0.5 * (env.model.frame_placement(q, "l_sole")[1][0] + env.model.frame_placement(q, "r_sole")[1][0])
+    rows, fall, touch, pad0, info = [], None, None, None, {}
+    for k in range(int(round((SWING_LEAD + duration) * env.decision_hz))):
+        _, _, term, _, info = env.step(1 if (hand and k == 0) else 0)
+        if hand and touch is None and "r_hand" in info["contacts"]:
+            touch, pad0 = info["time"], _pad(env)
+        z = feet_zmp(env.episode.last_control())
+        rows.append((info["time"] - SWING_LEAD, np.nan if z is None else z[0] - centre, info["head_error"]))
+        if term:
+            fall = info["fall"]
+            break
+    t, zx, head_err = np.array(rows).T
+    half = 0.5 * env.support_size
+    window = (t >= SWING_TRANSIENT) & np.isfinite(zx)
+    rec = env.episode.records()
+    slip = None if pad0 is None else float(np.linalg.norm((_pad(env) - pad0)[:2]))
+    env.close()
+    return dict(
+        frequency=freq, hand=hand, t=t, zmp_x=zx, saturation=saturation_share(zx[window], half) if window.any() else float("nan"),
+        head_error=float(np.mean(head_err[window])) if window.any() else float("nan"),
+        saturation_front=saturation_share(zx[window], half, side=1) if window.any() else float("nan"),
+        tick_t=rec["time"] - rec["time"][0] - SWING_LEAD, tick_us=rec["tick_time_us"].copy(), window_start=SWING_TRANSIENT,
+        fall=fall, hand_contact_at=None if touch is None else touch - SWING_LEAD, half_support=half,
+        hand_in_contact=bool(hand and "r_hand" in info.get("contacts", ())), hand_slip=slip,
+    )
+
+
+def _pad(env) -> np.ndarray:
+    """The right gripper pad's position (world)."""
+    return env.model.frame_placement(env.episode.q, "r_gripper_pad")[1]
 
 
 def run_swing(duration: float, seed: int = 0) -> dict:
-    """Experiment A: per case, the ZMP trace, its saturation share (ticks with the
-    ZMP within 0.5 mm of the 4 cm square's front or back edge, from 2 s after the
-    swing starts) and the controller's tick times. With the hand, the contact is
-    made during 3 s before the swing starts."""
-    out = {}
-    for name, freq, hand in SWING_CASES:
-        lead = 3.0 if hand else 0.0  # the hand contact is made before the swing starts
-        env = SwingEnv(time_limit=duration + lead + 3.0)
-        env.reset(seed=seed, options={"frequency": freq, "amplitude": 0.05, "swing_start": lead})
-        ankle = env.model.frame_placement(env.episode.q, "l_sole")[1][0]
-        steps = int(round((duration + lead) * env.decision_hz))
-        fall = None
-        touch_time = None
-        for k in range(steps):
-            _, _, term, _, info = env.step(1 if (hand and k == 0) else 0)
-            if hand and touch_time is None and "r_hand" in info["contacts"]:
-                touch_time = info["time"]
-            if term:
-                fall = info["fall"]
-                break
-        rec = env.episode.records()
-        t = rec["time"] - rec["time"][0]
-        start = lead + 2.0
-        valid = rec["zmp_valid"]
-        zx = np.where(valid, rec["zmp_pred"][:, 0] - ankle, np.nan)
-        window = valid & (t >= start)
-        half = 0.5 * env.support_size
-        sat = float(np.mean(np.abs(zx[window]) >= half - 5e-4)) if window.any() else float("nan")
-        out[name] = dict(
-            frequency=freq, hand=hand, t=t, zmp_x=zx, tick_us=rec["tick_time_us"].copy(), saturation=sat,
-            window_start=start, fall=fall, hand_contact_at=touch_time, half_support=half,
-        )
-        env.close()
-    return out
+    """Experiment A, its four cases (:data:`SWING_CASES`, :func:`run_swing_case`)."""
+    return {name: run_swing_case(freq, hand, duration, seed) for name, freq, hand in SWING_CASES}
 
 
 def plot_swing(res: dict, out_dir: Path) -> list[str]:
     plt = _plt()
     fig, axes = plt.subplots(len(res), 1, figsize=(8, 2.2 * len(res)), sharex=True)
     for ax, (name, r) in zip(axes, res.items()):
-        ax.plot(r["t"], 100 * r["zmp_x"], lw=1)
+        swing = r["t"] >= 0
+        ax.plot(r["t"][swing], 100 * r["zmp_x"][swing], lw=1)
         for s in (-1, 1):
             ax.axhline(100 * s * r["half_support"], color="k", ls="--", lw=0.8)
         ax.axvline(r["window_start"], color="0.6", lw=0.8)
-        ax.set_ylabel("ZMP x (cm)")
-        ax.set_title(f"{name}: {r['frequency']} Hz, saturated {100 * r['saturation']:.1f} % of ticks", fontsize=9)
-    axes[-1].set_xlabel("time (s)")
+        ax.set_ylabel("feet ZMP x (cm)")
+        ax.set_title(f"{name}: {r['frequency']} Hz, saturated {100 * r['saturation']:.1f} % of samples", fontsize=9)
+    axes[-1].set_xlabel("time since the swing started (s)")
     fig.tight_layout()
     fig.savefig(out_dir / "a_zmp.png", dpi=100)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(8, 2.8))
     for name, r in res.items():
-        ax.plot(r["t"], r["tick_us"] / 1000.0, lw=0.6, label=name)
+        swing = r["tick_t"] >= 0
+        ax.plot(r["tick_t"][swing], r["tick_us"][swing] / 1000.0, lw=0.6, label=name)
     ax.set_yscale("log")
-    ax.set_xlabel("time (s)")
+    ax.set_xlabel("time since the swing started (s)")
     ax.set_ylabel("controller tick (ms)")
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -255,19 +301,33 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
         "",
         "## A. Swing (Figs. 4 and 6)",
         "",
-        "| case | frequency | hand contact at | ZMP saturated (share of ticks) | fall |",
-        "|---|---|---|---|---|",
+        "| case | frequency | hand contact at | feet ZMP saturated (share of samples) | head error (mean) | hand slip | tick (median) | fall |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, r in swing.items():
-        sat = "n/a (contacts not coplanar)" if math.isnan(r["saturation"]) else f"{100 * r['saturation']:.1f} %"
-        lines.append(f"| {name} | {r['frequency']} Hz | {_fmt(r['hand_contact_at'])} | {sat} | {r['fall'] or 'no'} |")
+        sat = "n/a" if math.isnan(r["saturation"]) else f"{100 * r['saturation']:.1f} % ({100 * r['saturation_front']:.1f} % front)"
+        slip = "-" if r["hand_slip"] is None else f"{100 * r['hand_slip']:.1f} cm"
+        lines.append(
+            f"| {name} | {r['frequency']} Hz | {_fmt(r['hand_contact_at'])} | {sat} | {1000 * r['head_error']:.1f} mm "
+            f"| {slip} | {np.median(r['tick_us'][r['tick_t'] >= 0]) / 1000:.3f} ms | {r['fall'] or 'no'} |"
+        )
+    if swing["3pt-high"]["fall"]:
+        lines += [
+            "",
+            "3pt-high falls backwards here (the paper's does not): the ZMP saturates at the back edge, the CoM",
+            "drifts behind the squares over a few periods while the hand, which the table can only push, carries",
+            "no force; a hand friction of 0.2 to 0.4 in the controller (instead of 0.1) does not prevent it.",
+        ]
     lines += [
         "",
         "The paper: no saturation at 0.3 Hz, saturation at 0.56 Hz, removed by the third contact.",
-        "Here the standing stack's CoM task (priority 10, above the head task) keeps the CoM still,",
-        "so the head swing moves the ZMP little and the 0.56 Hz saturation is not reproduced; with the",
-        "hand on the table the contacts are not coplanar and the ZMP is not defined (see the",
-        "robustness criterion instead).",
+        "The stack is the paper's (contacts, forces, limits, head x at gain 250, damping) with the legs",
+        "held by a posture task below the head (see `SwingEnv`); the hand contact (times from the swing's",
+        f"start) is made during the {SWING_LEAD:.0f} s before it. The ZMP is that of the feet's contact forces",
+        "(the robot's ZMP without the hand), relative to the ankles' midpoint; saturated = within",
+        f"{1000 * SATURATION_TOL:.1f} mm of the 4 cm squares' front or back edge, from {SWING_TRANSIENT} s after",
+        "the swing starts. Hand slip: the pad's horizontal displacement from its touch to the end.",
+        "The paper's Fig. 3 has the 2pt-medium ZMP saturate at the front and at the back.",
         "",
         f"Controller time per tick over these runs: median {np.median(ticks) / 1000:.3f} ms, "
         f"mean {np.mean(ticks) / 1000:.3f} ms, p99 {np.percentile(ticks, 99) / 1000:.2f} ms "

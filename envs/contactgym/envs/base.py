@@ -233,12 +233,15 @@ class ContactEnv(gym.Env):
         self._needs_reset = False
         self._last = {}
 
-    def _reach(self, hand: str, target, rotation, approach: float = 0.1, timeout: float = 3.0, priority: int = 20) -> None:
-        """Starts a ``reach`` option of ``hand`` to ``target`` (pad pose)."""
+    def _reach(
+        self, hand: str, target, rotation, approach: float = 0.1, timeout: float = 3.0, priority: int = 20, mu: float = 0.7
+    ) -> None:
+        """Starts a ``reach`` option of ``hand`` to ``target`` (pad pose); ``mu`` is the
+        friction coefficient of the contact it makes, in the controller."""
         h = self._hands[hand]
         h["option"] = self._episode.start_option(
             "reach", frame=HAND_FRAMES[hand], target=np.asarray(target, float), rotation=np.asarray(rotation, float),
-            approach=approach, priority=priority, timeout=timeout, contact=HAND_CONTACTS[hand], size=(0.05, 0.05), mu=0.7,
+            approach=approach, priority=priority, timeout=timeout, contact=HAND_CONTACTS[hand], size=(0.05, 0.05), mu=mu,
         )
         h["target"] = np.asarray(target, float)
 

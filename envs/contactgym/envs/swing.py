@@ -18,15 +18,44 @@ _PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 class SwingEnv(ContactEnv):
     """Head swing on a 4 cm support square under each ankle, with an optional hand contact.
 
-    The controller's feet are 4 x 4 cm squares under the ankles (the paper's
-    setting; the simulated soles are larger, so a saturated ZMP shows as the head
-    lagging its reference, not as a fall). They replace the standing stack's
-    full-sole contacts at reset (``l_foot_square``, ``r_foot_square``). A head task (``head_camera`` position
-    along x, gain 250, above the CoM task) tracks ``x_c + A sin(2 pi f t)`` with
-    ``x_c`` = 2 cm ahead of its standing position, frequency ``f`` and amplitude
-    ``A`` drawn per episode. A table top (at ``table_height``, centred at
-    ``table_x``) is ahead on the robot's right, a little above and ahead of the
-    hanging right gripper, which can put its pad on it (5 cm from its edge).
+    The stack follows seed 002, experiment A (VII-B), whose SOT is
+    (39) < (22) < (38) < (51) < (52) < e_head < (40):
+
+    * the controller's feet are 4 x 4 cm squares centred under the ankles
+      (``l_foot_square``, ``r_foot_square``, replacing the standing stack's
+      full-sole contacts at reset); the simulated soles are larger, so a
+      saturated ZMP does not tip the robot over its soles;
+    * e_head, eq. (47) with the constant gain ``lambda_p`` = 250, on the x
+      translation of the ``head`` frame (the head link's origin, on the neck's
+      pitch axis, above the ankles), tracking ``x_c + A sin(2 pi f t)`` with
+      ``x_c`` 2 cm ahead of the head's standing position;
+    * the levels (39), (22), (38), (51), (52) and (40) are the controller's own
+      (with every environment's ``forces_first``: (38) above (22)).
+
+    Departures, each needed on this robot in this closed loop (10 ms control):
+
+    * the standing stack's CoM and chest tasks are removed (the paper has none),
+      but two posture tasks stay below the head: the legs' joints (hips, knees,
+      ankles) held at kp 25 right below it (priority 6), and the standing
+      stack's whole-body posture (kp 25, priority 30). Without the legs' task the
+      head's swing is made by leaning from the ankles: the CoM follows the head
+      beyond the 2 cm half-square and, with no task holding it, never comes
+      back (the robot falls within 2 s at 0.3 Hz); with it the head swings from
+      the chest and the CoM moves about 1.7 cm peak to peak;
+    * before the head task starts, the standing stack's CoM task moves the CoM
+      above the ankles' midpoint for 1 s (the standing configuration has it
+      0.9 cm ahead: without this the ZMP sits on the squares' front edge for
+      half of the 0.3 Hz swing);
+    * the hand contact's friction coefficient in the controller is 0.1, the
+      paper's value at the gripper (it uses K = 0.1 for the robustness
+      criterion; its solver contact is slidingless). With 0.7 (the other
+      environments' value, above the table's 0.6) the controller asks for
+      tangential forces the table cannot give: the pad slides back off the
+      table's near edge and the robot falls; with 0.5 it still slides 7 cm in 11 s.
+
+    A table top (at ``table_height``, centred at ``table_x``) is ahead on the
+    robot's right, a little above and ahead of the hanging right gripper, which
+    can put its pad on it (5 cm from its near edge).
 
     **Actions** (``Discrete(3)``): 0 no change; 1 add the right-hand contact (a
     reach to the table top, 5 cm behind the edge, valid when the hand is idle);
@@ -55,6 +84,15 @@ class SwingEnv(ContactEnv):
     support_size = 0.04
     head_gain = 250.0
     chunk_ticks = 2
+    #: The head operational point, and the swing's centre ``x_c`` from its standing x (m).
+    head_frame = "head"
+    head_centre = 0.02
+    #: Gain of the legs' posture task below the head task.
+    legs_gain = 25.0
+    #: Time the CoM task has to centre the CoM above the ankles before the swing stack, s.
+    centre_time = 1.0
+    #: Friction coefficient of the hand contact in the controller.
+    hand_mu = 0.1
 
     def __init__(self, time_limit: float = 8.0, **kwargs):
         super().__init__(time_limit=time_limit, **kwargs)
@@ -81,9 +119,8 @@ class SwingEnv(ContactEnv):
         for name in FOOT_CONTACTS:
             ep.remove_contact(name)
             ep.add_contact(name + "_square", frame=name[0] + "_sole", size=(self.support_size, self.support_size), mu=0.8)
-        _, head = self.model.frame_placement(ep.q, "head_camera")
-        self._head0 = float(head[0]) + 0.02
-        ep.add_task("head", "pose", priority=5, kp=self.head_gain, frame="head_camera", target=head, mask=[True, False, False, False, False, False])
+        self._centre_com()
+        self._swing_stack()
         ep.step(int(round(0.3 / ep.control_dt)))
         ep.clear_records()
         self._t0 = ep.time
@@ -91,6 +128,32 @@ class SwingEnv(ContactEnv):
         self._errors: list[float] = []
         f = self._features()
         return self._observe(f), self._info(f, head_error=0.0, fall=None, params=dict(self.params))
+
+    def _centre_com(self) -> None:
+        """Moves the CoM above the ankles' midpoint (the squares' centre) with the
+        standing stack's CoM task."""
+        ep = self._episode
+        q = np.asarray(ep.q)
+        ankles = 0.5 * sum(self.model.frame_placement(q, s)[1] for s in ("l_sole", "r_sole"))
+        ep.set_task_reference("com", target=[ankles[0], ankles[1], self.model.com(q)[2]])
+        out = ep.step(int(round(self.centre_time / ep.control_dt)))
+        if out["status"] != "running":
+            raise RuntimeError(f"the robot did not settle: {out['status']} ({out['status_detail']})")
+
+    def _swing_stack(self) -> None:
+        """Replaces the standing stack's CoM and chest tasks by the head task (its
+        target, ``x_c``, set from the first step on) and the legs' posture at the
+        current configuration (see the class docstring)."""
+        ep = self._episode
+        q = np.asarray(ep.q)
+        for name in ("com", "chest"):
+            ep.remove_task(name)
+        _, head = self.model.frame_placement(q, self.head_frame)
+        self._head0 = float(head[0]) + self.head_centre
+        mask = [True, False, False, False, False, False]
+        ep.add_task("head", "pose", priority=5, kp=self.head_gain, frame=self.head_frame, target=head, mask=mask)
+        legs = [n.split("_", 1)[1].startswith(("hip", "knee", "ankle")) for n in self.model.joint_names]
+        ep.add_task("legs", "posture", priority=6, kp=self.legs_gain, target=q[7:], mask=legs)
 
     def _reference(self, t: float) -> tuple[float, float, float]:
         """Head x reference, velocity, acceleration: ``x_c`` until ``swing_start``,
@@ -104,7 +167,7 @@ class SwingEnv(ContactEnv):
 
     def _track(self, t: float) -> None:
         ep = self._episode
-        _, head = self.model.frame_placement(ep.q, "head_camera")
+        _, head = self.model.frame_placement(ep.q, self.head_frame)
         x, xd, xdd = self._reference(t)
         self._errors.append(abs(float(head[0]) - self._reference(t)[0]))
         target = np.array([x, head[1], head[2]])
@@ -119,7 +182,7 @@ class SwingEnv(ContactEnv):
         if not self.action_masks()[a]:
             a = 0  # masked: no change
         if a == 1:
-            self._reach("right", self._table_point(), _PAD_ON_TOP)
+            self._reach("right", self._table_point(), _PAD_ON_TOP, mu=self.hand_mu)
         elif a == 2:
             self._release("right")
         self._errors = []

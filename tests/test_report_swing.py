@@ -1,0 +1,77 @@
+"""Experiment A of seed 002 (section VII-B, Fig. 4): its qualitative result, at a
+reduced length (6 s of swing instead of the report's 10 s).
+
+The measured quantity is the ZMP of the feet's contact forces (controller), on
+the 4 cm squares under the ankles (:func:`contactgym.report.feet_zmp`); a sample
+is saturated when it is within 0.5 mm of a square's front or back edge, counted
+from 1.5 s after the swing starts. Measured with these settings (seed 0): 2pt-low
+0 %, 2pt-medium 41 % (at the front edge), 3pt-medium 0 %.
+"""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from contactgym.report import feet_zmp, run_swing_case, saturation_share
+
+SWING = 6.0
+#: "Does not saturate": at most this share of saturated samples.
+NO_SATURATION = 0.01
+#: "Saturates": at least this share (the ZMP stays on an edge for a part of each period).
+SATURATION = 0.15
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {
+        "2pt-low": run_swing_case(0.3, False, SWING),
+        "2pt-medium": run_swing_case(0.56, False, SWING),
+        "3pt-medium": run_swing_case(0.56, True, SWING),
+    }
+
+
+def test_the_head_swings_and_nobody_falls(runs):
+    for name, r in runs.items():
+        assert r["fall"] is None, name
+        assert r["t"][-1] == pytest.approx(SWING, abs=0.05), name
+        # The head follows its 5 cm sinusoid within 3 mm on average (so the
+        # ZMP's behaviour is not bought by giving up the swing).
+        assert r["head_error"] < 3e-3, name
+        swing = r["t"] >= r["window_start"]
+        assert np.isfinite(r["zmp_x"][swing]).all(), name
+
+
+def test_zmp_does_not_saturate_at_low_frequency(runs):
+    r = runs["2pt-low"]
+    assert r["saturation"] <= NO_SATURATION
+    swing = r["t"] >= r["window_start"]
+    # And it moves: at least +-5 mm of the +-20 mm.
+    assert np.ptp(r["zmp_x"][swing]) > 0.01
+
+
+def test_zmp_saturates_at_medium_frequency(runs):
+    assert runs["2pt-medium"]["saturation"] >= SATURATION
+
+
+def test_the_hand_contact_removes_the_saturation(runs):
+    r = runs["3pt-medium"]
+    assert r["hand_contact_at"] is not None and r["hand_contact_at"] < 0  # made before the swing
+    assert r["hand_in_contact"]
+    assert r["hand_slip"] < 0.01  # the pad stays where it touched (within 1 cm)
+    assert r["saturation"] <= NO_SATURATION
+
+
+def test_feet_zmp_ignores_the_hand_and_saturation_share():
+    square = np.array([[0.02, 0.1, 0.0], [-0.02, 0.1, 0.0], [-0.02, 0.06, 0.0], [0.02, 0.06, 0.0]])
+    ctrl = SimpleNamespace(
+        contact_names=["l_foot_square", "r_foot_square", "r_hand"],
+        vertex_positions=[square, square * [1, -1, 1], square + [0.3, 0.0, 0.6]],
+        normal_forces=[np.array([3.0, 1.0, 1.0, 3.0]), np.array([3.0, 1.0, 1.0, 3.0]), np.array([50.0] * 4)],
+    )
+    z = feet_zmp(ctrl)
+    # x: (3 * 0.02 - 1 * 0.02) * 2 / 8 per foot -> 0.01; y: symmetric feet -> 0; the hand is not counted.
+    np.testing.assert_allclose(z, [0.01, 0.0, 0.0], atol=1e-12)
+    ctrl.normal_forces = [np.zeros(4), np.zeros(4), np.array([50.0] * 4)]
+    assert feet_zmp(ctrl) is None
+    assert saturation_share(np.array([0.0, 0.0196, -0.0199, 0.019]), 0.02) == pytest.approx(0.5)
