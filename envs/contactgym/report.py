@@ -311,13 +311,6 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
             f"| {name} | {r['frequency']} Hz | {_fmt(r['hand_contact_at'])} | {sat} | {1000 * r['head_error']:.1f} mm "
             f"| {slip} | {np.median(r['tick_us'][r['tick_t'] >= 0]) / 1000:.3f} ms | {r['fall'] or 'no'} |"
         )
-    if swing["3pt-high"]["fall"]:
-        lines += [
-            "",
-            "3pt-high falls backwards here (the paper's does not): the ZMP saturates at the back edge, the CoM",
-            "drifts behind the squares over a few periods while the hand, which the table can only push, carries",
-            "no force; a hand friction of 0.2 to 0.4 in the controller (instead of 0.1) does not prevent it.",
-        ]
     lines += [
         "",
         "The paper: no saturation at 0.3 Hz, saturation at 0.56 Hz, removed by the third contact.",
@@ -328,6 +321,17 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
         f"{1000 * SATURATION_TOL:.1f} mm of the 4 cm squares' front or back edge, from {SWING_TRANSIENT} s after",
         "the swing starts. Hand slip: the pad's horizontal displacement from its touch to the end.",
         "The paper's Fig. 3 has the 2pt-medium ZMP saturate at the front and at the back.",
+        "Its Fig. 6: the tick's cost rises with the saturation (2pt-medium over 2pt-low) and with the third",
+        "contact; compare the tick column.",
+    ]
+    if swing["3pt-high"]["fall"]:
+        lines += [
+            "",
+            "3pt-high falls backwards here (the paper reports no fall): the ZMP saturates at the back edge, the CoM",
+            "drifts behind the squares over a few periods while the hand, which the table can only push, carries",
+            "no force; a hand friction of 0.2 to 0.4 in the controller (instead of 0.1) does not prevent it.",
+        ]
+    lines += [
         "",
         f"Controller time per tick over these runs: median {np.median(ticks) / 1000:.3f} ms, "
         f"mean {np.mean(ticks) / 1000:.3f} ms, p99 {np.percentile(ticks, 99) / 1000:.2f} ms "
