@@ -45,7 +45,7 @@ class SwingEnv(ContactEnv):
     * before the head task starts, the standing stack's CoM task moves the CoM
       above the ankles' midpoint for 1 s (the standing configuration has it
       0.9 cm ahead: without this the ZMP sits on the squares' front edge for
-      half of the 0.3 Hz swing);
+      57 % of the 0.3 Hz swing);
     * the hand contact's friction coefficient in the controller is 0.1, the
       paper's value at the gripper (it uses K = 0.1 for the robustness
       criterion; its solver contact is slidingless). With 0.7 (the other
