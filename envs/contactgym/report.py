@@ -180,41 +180,86 @@ def plot_wall(res: dict, out_dir: Path) -> list[str]:
 
 
 # ---------------------------------------------------------------- B: armchair
+#: Seed 002, VII-C: grasp times and seating time of Fig. 7 (s); after the left grasp
+#: "nearly half of the weight is then supported by the arm"; at the end the weight is
+#: shared "on the four contacts equally" (feet and grippers; no seat force is given).
+PAPER_ARMCHAIR = {"left_grasp": 7.0, "right_grasp": 15.0, "seated": 19.0, "left_arm_share": 0.5, "final": "feet 50 %, armrests 50 %"}
+#: The scripted sequence: decision time (s) -> ArmchairEnv action.
+ARMCHAIR_PLAN = {0.0: 1, 2.0: 2, 4.0: 3}
+
+
+def _armchair_row(env, info: dict) -> tuple:
+    """One decision's numbers: time, the vertical (simulator) forces on the feet, the
+    armrests and the seat, the CoM and the robustness criterion."""
+    shares = info["weight_shares"]
+    com = env.model.com(env.episode.q)
+    return (info["time"], *(env.weight * shares[k] for k in ("feet", "armrests", "seat")), *com, info["robustness"])
+
+
+def _first(times: list, key) -> float | None:
+    return next((t for t, v in times if key(v)), None)
+
+
 def run_armchair(duration: float) -> dict:
-    """Experiment B: grasp left (gaze first), grasp right, lower the pelvis; per
-    decision the joint positions (normalized by their range over the run), the vertical force on feet, hands
-    and seat, the CoM and the robustness."""
+    """Experiment B: grasp left (gaze first), grasp right, lower the pelvis
+    (``ARMCHAIR_PLAN``), until seated or ``duration``. Per decision: the joint
+    positions normalized by their limits (0 lower, 1 upper: Fig. 9), the vertical
+    forces on feet, armrests and seat (Fig. 10), the CoM (Fig. 11), the
+    robustness (Fig. 12); over the run, the largest joint-limit overrun (rad) and
+    the largest ``|tau| / tau_max``; the times each hand holds and the robot sits,
+    the left arm's weight share just before the right grasp."""
     env = ArmchairEnv(time_limit=duration + 1.0)
-    env.reset(seed=0, options={"chair_x": -0.35, "chair_y": 0.0, "chair_yaw": 0.0})
-    plan = {0: 1, int(2.0 * env.decision_hz): 2, int(4.0 * env.decision_hz): 3}
-    rows, qs = [], []
+    env.reset(seed=0, options={"chair_x": -0.30, "chair_y": 0.0, "chair_yaw": 0.0})
+    lo, hi = env.model.position_limits()
+    effort = env.model.effort_limits()
+    plan = {int(round(t * env.decision_hz)): a for t, a in ARMCHAIR_PLAN.items()}
+    rows, qs, events = [], [], []
+    overrun, torque = 0.0, 0.0
+    left_share = None
+    right_step = plan_step(plan, 2)
     info: dict = {}
     for k in range(int(round(duration * env.decision_hz))):
+        if k == right_step:
+            left_share = info.get("forces", {}).get("l_hand", 0.0) / env.weight
         _, _, term, _, info = env.step(plan.get(k, 0))
-        lf = dict(env.episode.link_forces())
-        feet = sum(lf.get(l, 0.0) for l in FOOT_LINKS)
-        hands = sum(v for l, v in lf.items() if "wrist" in l or "gripper" in l)
-        seat = lf.get("base_link", 0.0)
-        com = env.model.com(env.episode.q)
-        rows.append((info["time"], feet, hands, seat, *com, env.episode.last_control().robustness))
-        qs.append(np.array(env.episode.q[7:]))
+        q = np.asarray(env.episode.q[7:])
+        overrun = max(overrun, float(np.max(lo - q)), float(np.max(q - hi)))
+        torque = max(torque, float(np.max(np.abs(env.episode.applied_tau) / effort)))
+        rows.append(_armchair_row(env, info))
+        qs.append((q - lo) / (hi - lo))
+        events.append((info["time"], info))
         if term:
             break
     env.close()
-    return dict(data=np.array(rows), q=np.array(qs), success=bool(info.get("success")), fall=info.get("fall"),
-                shares=info.get("weight_shares", {}), seated=info.get("seated", False))
+    return dict(
+        data=np.array(rows), q=np.array(qs), joint_names=list(env.model.joint_names), success=bool(info.get("success")),
+        fall=info.get("fall"), shares=info.get("weight_shares", {}), seated=info.get("seated", False),
+        limit_overrun=overrun, torque_ratio=torque, left_arm_share=left_share,
+        left_grasp=_first(events, lambda i: "l_hand" in i["contacts"]),
+        right_grasp=_first(events, lambda i: "r_hand" in i["contacts"]),
+        seated_at=_first(events, lambda i: i["success"]),
+        transitions=sorted(ARMCHAIR_PLAN),
+    )
+
+
+def plan_step(plan: dict, action: int) -> int | None:
+    """The decision index at which ``plan`` takes ``action``."""
+    return next((k for k, a in plan.items() if a == action), None)
+
+
+#: Joints of Fig. 9 (hips, ankles, chest, neck).
+ARMCHAIR_JOINTS = ("l_hip_pitch", "r_hip_pitch", "l_ankle_pitch", "r_ankle_pitch", "chest_pitch", "chest_yaw", "head_yaw", "head_pitch", "l_shoulder_pitch", "l_elbow")
 
 
 def plot_armchair(res: dict, out_dir: Path) -> list[str]:
     plt = _plt()
     d = res["data"]
-    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
-    q = res["q"]
-    span = np.ptp(q, axis=0)
-    qn = (q - q.min(axis=0)) / np.where(span > 1e-9, span, 1.0)
-    axes[0].plot(d[:, 0], qn, lw=0.7)
-    axes[0].set_ylabel("joints (normalized)")
-    for k, label in ((1, "feet"), (2, "hands"), (3, "seat")):
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    for name in ARMCHAIR_JOINTS:
+        axes[0].plot(d[:, 0], res["q"][:, res["joint_names"].index(name)], lw=0.8, label=name)
+    axes[0].set_ylabel("joint (0 lower, 1 upper limit)")
+    axes[0].legend(fontsize=6, ncol=5)
+    for k, label in ((1, "feet"), (2, "armrests"), (3, "seat (thighs)")):
         axes[1].plot(d[:, 0], d[:, k], label=label)
     axes[1].set_ylabel("vertical force (N)")
     axes[1].legend(fontsize=7)
@@ -223,12 +268,39 @@ def plot_armchair(res: dict, out_dir: Path) -> list[str]:
     axes[2].set_ylabel("CoM (m)")
     axes[2].legend(fontsize=7)
     axes[3].plot(d[:, 0], d[:, 7])
-    axes[3].set_ylabel("robustness")
+    axes[3].set_ylabel("robustness (VI-C)")
     axes[3].set_xlabel("time (s)")
+    for ax in axes:
+        for t in res["transitions"]:
+            ax.axvline(t, color="0.6", lw=0.6)
     fig.tight_layout()
     fig.savefig(out_dir / "b_armchair.png", dpi=100)
     plt.close(fig)
     return ["b_armchair.png"]
+
+
+def armchair_lines(chair: dict) -> list[str]:
+    """Section B of the report: the outcome and our numbers beside the paper's."""
+    p = PAPER_ARMCHAIR
+    shares = ", ".join(f"{k} {100 * v:.0f} %" for k, v in chair["shares"].items())
+    left = "n/a" if chair["left_arm_share"] is None else f"{100 * chair['left_arm_share']:.0f} %"
+    return [
+        f"Outcome: {'seated' if chair['success'] else 'not seated'}; fall: {chair['fall'] or 'no'}; "
+        f"largest joint-limit overrun {1000 * chair['limit_overrun']:.1f} mrad, largest |tau| / tau_max "
+        f"{chair['torque_ratio']:.3f} (per decision).",
+        "",
+        "| | ours | the paper (HRP-2) |",
+        "|---|---|---|",
+        f"| left armrest held at | {_fmt(chair['left_grasp'])} | {p['left_grasp']:.0f} s |",
+        f"| right armrest held at | {_fmt(chair['right_grasp'])} | {p['right_grasp']:.0f} s |",
+        f"| seated at | {_fmt(chair['seated_at'])} | {p['seated']:.0f} s |",
+        f"| left arm's share before the right grasp | {left} | nearly half |",
+        f"| weight shares at the end | {shares} | {p['final']} (no seat force given) |",
+        "",
+        "Departures: the seat contacts are under the thighs (on this robot they reach the seat",
+        "before the pelvis box), point contacts with 16-generator cones; the CoM and chest tasks",
+        "of the standing stack are dropped when lowering; the sequence is faster than the paper's.",
+    ]
 
 
 # ---------------------------------------------------------------- the report
@@ -244,7 +316,7 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
     t0 = time.perf_counter()
     swing = run_swing(4.0 if quick else 10.0)
     wall = run_wall(2.0 if quick else 4.0)
-    chair = run_armchair(3.0 if quick else 8.0)
+    chair = run_armchair(6.0 if quick else 8.0)
     figs = plot_swing(swing, out_dir) + plot_wall(wall, out_dir) + plot_armchair(chair, out_dir)
     ticks = np.concatenate([r["tick_us"] for r in swing.values()])
     lines = [
@@ -278,9 +350,7 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
         "",
         "## B. Armchair (Figs. 9-12)",
         "",
-        f"Outcome: {'seated' if chair['success'] else 'not seated'}; fall: {chair['fall'] or 'no'}; "
-        "weight shares at the end: "
-        + ", ".join(f"{k} {100 * v:.0f} %" for k, v in chair["shares"].items()),
+        *armchair_lines(chair),
         "",
         "![armchair](b_armchair.png)",
         "",

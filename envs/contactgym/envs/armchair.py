@@ -1,7 +1,8 @@
 """``contactgym/Armchair-v0``: sit in an armchair behind the robot (seed 002,
 experiment B). The agent picks the next sub-goal; the controller's options
 execute it (gaze then grasp of an armrest from a point 10 cm above it, lowering
-of the pelvis to the seat, whose contact is added when the simulator detects it).
+of the pelvis to the seat, whose contacts, under the thighs, are added when the
+simulator detects them).
 """
 
 from __future__ import annotations
@@ -13,15 +14,32 @@ from contactgym.envs.base import FOOT_LINKS, HAND_CONTACTS, HAND_LINKS, HANDS, C
 
 #: Pad orientation on a horizontal top (pad z down; pad x forward), before the chair's yaw.
 _PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
-#: Height of the base (pelvis) frame above the bottom of its collision box when seated.
-_PELVIS_ABOVE_SEAT = 0.12
+#: Height of the base (pelvis) frame above the seat when the thighs rest on it: the
+#: hip joints are 0.11 m below the base and the thighs are cylinders of radius 0.055 m,
+#: so on this robot the thighs, not the pelvis box (0.05 m below the base), touch the seat.
+_BASE_ABOVE_THIGH_UNDERSIDE = 0.165
+#: How far the pelvis target goes below the height at which the thighs touch (m), so the
+#: thighs press on the seat and take weight.
+_SEAT_PRESS = 0.02
+#: The thigh links and their seat contacts.
+THIGH_LINKS = {"left": "l_hip_pitch_link", "right": "r_hip_pitch_link"}
+SEAT_CONTACTS = {"left": "seat_l", "right": "seat_r"}
+#: Middle of the thigh (link frame): its axis runs along -z from the hip.
+_THIGH_MID = 0.14
+#: Generators of the seat contacts' friction pyramids: as many force multipliers as
+#: a 4-vertex planar contact has (4 x 4), so that the controller's minimum-norm force
+#: distribution weighs a thigh like a foot or a hand (with 4 the seat takes ~10 %).
+_SEAT_GENERATORS = 16
 
 
 class ArmchairEnv(ContactEnv):
     """Sit down in an armchair whose pose varies a little.
 
-    The chair (seat top 0.45 m, armrests 0.22 m above it) stands behind the
-    robot at ``chair_x`` (seat centre), ``chair_y``, ``chair_yaw``.
+    The chair (seat top 0.38 m, armrests 0.22 m above it, 0.5 m deep) stands
+    behind the robot at ``chair_x`` (seat centre), ``chair_y``, ``chair_yaw``;
+    its front edge is 3 to 7 cm behind the ankles, so the armrests' front ends
+    are within reach of the hanging arms and the seat is under the thighs once
+    the pelvis moves back and down.
 
     **Actions** (``Discrete(4)``):
 
@@ -36,29 +54,44 @@ class ArmchairEnv(ContactEnv):
     ===  ==============================  =========================================
 
     A grasp starts a gaze at the armrest point (as in the paper) and a reach to
-    it from 10 cm above. Lowering removes the CoM task, moves the pelvis down
-    and back over the seat; when the simulator sees the pelvis on the seat a
-    seat contact is added under it.
+    it from 10 cm above; once the hand holds, the gaze goes back to a point in
+    front of the robot. Lowering removes the CoM and chest tasks (the paper's
+    stack has neither), moves the pelvis down (upright) and back over the seat;
+    when the simulator sees a thigh on the seat, a point contact is added under
+    that thigh (this robot's thighs reach the seat before its pelvis box does;
+    a planar contact on each thigh would lock each leg between two rigid
+    contacts and make the non-motion level (22) infeasible).
 
     **Observation**: see :class:`contactgym.envs.base.ContactEnv` (33 entries);
-    the hand targets are the armrest points. The seat contact's force is not in
-    the observation's contact block (it is in ``info["forces"]``).
+    the hand targets are the armrest points. The seat contacts' forces are not in
+    the observation's contact block (they are in ``info["forces"]``).
 
-    **Reward**: ``+10`` when seated safely (terminated: pelvis on the seat
-    carrying at least 30 % of the weight, both hands on the armrests, feet
-    down, the robustness criterion positive, no limit violated), ``-10`` on a
-    fall, ``-0.01`` per step (time).
+    **Reward**: ``+10`` when seated safely (terminated: both thighs on the seat,
+    both hands on the armrests, feet down, each group carrying at least its
+    ``min_shares`` of the weight (seat 25 %, feet and armrests 10 %), the
+    robustness criterion positive, the controller's tick feasible),
+    ``-10`` on a fall, ``-0.01`` per step (time).
     **Truncated**: the time limit (8 s = 80 steps at 10 Hz).
 
     **Reset options**: ``chair_x`` (m), ``chair_y`` (m), ``chair_yaw`` (deg).
     """
 
     ACTIONS = ("wait", "grasp_left", "grasp_right", "lower_pelvis")
-    RANGES = {"chair_x": (-0.40, -0.30), "chair_y": (-0.03, 0.03), "chair_yaw": (-5.0, 5.0)}
-    allowed_links = ContactEnv.allowed_links + ("base_link", "l_hip_pitch_link", "r_hip_pitch_link")
+    RANGES = {"chair_x": (-0.32, -0.28), "chair_y": (-0.02, 0.02), "chair_yaw": (-3.0, 3.0)}
+    allowed_links = ContactEnv.allowed_links + ("base_link",) + tuple(THIGH_LINKS.values())
     min_pelvis_height = 0.4
-    seat_top = 0.45
-    armrest_top = 0.67
+    seat_top = 0.38
+    armrest_top = 0.60
+    seat_depth = 0.5
+    #: The armrest point grasped, chair frame (x forward from the seat centre), m.
+    grasp_x = 0.20
+    #: Pelvis target when lowering, chair frame: 10 cm behind the seat's front edge.
+    pelvis_x = 0.15
+    #: The gaze's "virtual point in front of the robot" after a grasp (world).
+    gaze_front = (1.5, 0.0, 1.2)
+    #: Shares of the weight the seat, the feet and the armrests must each carry
+    #: (simulator forces) for "seated safely".
+    min_shares = {"seat": 0.25, "feet": 0.1, "armrests": 0.1}
 
     def __init__(self, time_limit: float = 8.0, **kwargs):
         super().__init__(time_limit=time_limit, **kwargs)
@@ -67,8 +100,8 @@ class ArmchairEnv(ContactEnv):
         return (
             'name = "armchair"\n[floor]\nfriction = 0.8\n[[armchair]]\n'
             f"x = {p['chair_x']!r}\ny = {p['chair_y']!r}\nyaw = {p['chair_yaw']!r}\n"
-            "seat_height = 0.45\nseat_depth = 0.5\nseat_width = 0.62\nseat_thickness = 0.1\n"
-            "armrest_height = 0.22\narmrest_width = 0.08\narmrest_thickness = 0.05\n"
+            f"seat_height = {self.seat_top!r}\nseat_depth = {self.seat_depth!r}\nseat_width = 0.62\nseat_thickness = 0.1\n"
+            f"armrest_height = {self.armrest_top - self.seat_top!r}\narmrest_width = 0.08\narmrest_thickness = 0.05\n"
             "seat_friction = 0.8\narmrest_friction = 0.9\n"
         )
 
@@ -78,7 +111,7 @@ class ArmchairEnv(ContactEnv):
 
     def _armrest_target(self, hand: str) -> tuple[np.ndarray, np.ndarray]:
         y = 0.27 if hand == "left" else -0.27
-        p = self._chair_point(np.array([0.2, y, self.armrest_top]))
+        p = self._chair_point(np.array([self.grasp_x, y, self.armrest_top]))
         return p, rot_z(self.params["chair_yaw"]) @ _PAD_ON_TOP
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -88,31 +121,81 @@ class ArmchairEnv(ContactEnv):
         for h in HANDS:
             self._hands[h]["target"] = self._armrest_target(h)[0]
         self._lowering = False
-        self._seated = False
         self._gaze: int | None = None
+        self._gaze_hand: str | None = None
         f = self._features()
         return self._observe(f), self._info(f, success=False, fall=None, seated=False, params=dict(self.params))
+
+    @property
+    def _seated(self) -> bool:
+        return all(c in self._episode.contact_names for c in SEAT_CONTACTS.values())
 
     def action_masks(self) -> np.ndarray:
         busy = {h: self._hand_busy(h) for h in HANDS}
         return np.array([True, not busy["left"], not busy["right"], (not self._lowering) and (busy["left"] or busy["right"])])
 
-    def _grasp(self, hand: str) -> None:
+    def _look(self, point) -> None:
         ep = self._episode
-        p, r = self._armrest_target(hand)
         if self._gaze is not None:
             ep.cancel_option(self._gaze)
-        self._gaze = ep.start_option("look_at", frame="head_camera", point=p, priority=25, timeout=2.0)
+        self._gaze = ep.start_option("look_at", frame="head_camera", point=np.asarray(point, float), priority=25, timeout=self.time_limit)
+
+    def _grasp(self, hand: str) -> None:
+        p, r = self._armrest_target(hand)
+        self._look(p)
+        self._gaze_hand = hand
         self._reach(hand, p, r)
 
     def _lower(self) -> None:
         ep = self._episode
-        if "com" in ep.task_names:
-            ep.remove_task("com")
-        seat = self._chair_point(np.array([0.0, 0.0, 0.0]))
-        ep.add_task("pelvis_xy", "pose", priority=20, kp=20.0, frame="base_link", target=[seat[0], seat[1], 0.0], mask=[True, True, False, False, False, False])
-        ep.start_option("lower_pelvis", frame="base_link", height=self.seat_top + _PELVIS_ABOVE_SEAT, priority=20, timeout=4.0)
+        for task in ("com", "chest"):
+            if task in ep.task_names:
+                ep.remove_task(task)
+        target = self._chair_point(np.array([self.pelvis_x, 0.0, 0.0]))
+        ep.add_task("pelvis_xy", "pose", priority=20, kp=20.0, frame="base_link", target=[target[0], target[1], 0.0], mask=[True, True, False, False, False, False])
+        height = self.seat_top + _BASE_ABOVE_THIGH_UNDERSIDE - _SEAT_PRESS
+        ep.start_option("lower_pelvis", frame="base_link", height=height, priority=20, timeout=self.time_limit)
         self._lowering = True
+
+    def _seat_contact(self, side: str) -> None:
+        """Adds the seat contact under the thigh ``side``: a point contact (21)-(29) on
+        the seat's top, under the thigh's middle (or under the seat's front edge,
+        whichever is further back), its frame's z axis up (the seat's reaction) and its
+        x axis along the thigh's ground projection."""
+        link = THIGH_LINKS[side]
+        rot, pos = self.model.frame_placement(self._episode.q, link)
+        axis = -rot[:, 2]
+        mid = pos + _THIGH_MID * axis
+        front = self._chair_point(np.array([0.5 * self.seat_depth, 0.0, 0.0]))
+        yaw = rot_z(self.params["chair_yaw"])
+        ahead = float(yaw[:, 0] @ (mid - front))
+        if ahead > 0 and abs(yaw[:, 0] @ axis) > 1e-6:
+            mid = mid - axis * ahead / float(yaw[:, 0] @ axis)
+        centre = np.array([mid[0], mid[1], self.seat_top])
+        x = np.array([axis[0], axis[1], 0.0])
+        x = x / np.linalg.norm(x) if np.linalg.norm(x) > 1e-6 else yaw[:, 0]
+        frame = np.column_stack([x, np.cross([0.0, 0.0, 1.0], x), [0.0, 0.0, 1.0]])
+        self._episode.add_contact(
+            SEAT_CONTACTS[side], frame=link, offset=rot.T @ (centre - pos),
+            offset_rotation=rot.T @ frame, mu=0.8, generators=_SEAT_GENERATORS,
+        )
+
+    def _update_contacts(self, forces: dict) -> None:
+        """Seat contacts for thighs that touch while lowering; the gaze goes back
+        to the front once the gazed hand holds its armrest."""
+        if self._lowering:
+            for side, link in THIGH_LINKS.items():
+                if forces.get(link, 0.0) > 1.0 and SEAT_CONTACTS[side] not in self._episode.contact_names:
+                    self._seat_contact(side)
+        if self._gaze_hand is not None and HAND_CONTACTS[self._gaze_hand] in self._episode.contact_names:
+            self._look(self.gaze_front)
+            self._gaze_hand = None
+
+    def _shares(self, forces: dict) -> dict[str, float]:
+        """Share of the weight on feet, armrests and seat (the simulator's contact forces)."""
+        hand_links = HAND_LINKS["left"] + HAND_LINKS["right"]
+        groups = {"feet": FOOT_LINKS, "armrests": hand_links, "seat": tuple(THIGH_LINKS.values()) + ("base_link",)}
+        return {k: sum(forces.get(link, 0.0) for link in links) / self.weight for k, links in groups.items()}
 
     def step(self, action):
         a = self._check_action(action)
@@ -123,29 +206,21 @@ class ArmchairEnv(ContactEnv):
         elif a == 3:
             self._lower()
         self._run(self.ticks_per_decision)
-        ep = self._episode
-        forces = dict(ep.link_forces())
-        if self._lowering and not self._seated and forces.get("base_link", 0.0) > 1.0:
-            ep.add_contact("seat", frame="base_link", size=(0.12, 0.16), offset=[0.0, 0.0, -_PELVIS_ABOVE_SEAT], mu=0.8)
-            self._seated = True
+        forces = dict(self._episode.link_forces())
+        self._update_contacts(forces)
         f = self._features()
         fall = self._fall(f)
         hands_on = all(HAND_CONTACTS[h] in f["contact_force"] for h in HANDS)
         feet_down = all(link in f["touching"] for link in FOOT_LINKS)
-        seat_share = forces.get("base_link", 0.0) / self.weight
+        shares = self._shares(forces)
         success = (
-            fall is None and self._seated and hands_on and feet_down and seat_share >= 0.3
+            fall is None and self._seated and hands_on and feet_down
+            and all(shares[k] >= v for k, v in self.min_shares.items())
             and f["ctrl"].robustness > 0 and f["ctrl"].status == "ok"
         )
         reward = -0.01 + (10.0 if success else 0.0) - (10.0 if fall is not None else 0.0)
         terminated = success or fall is not None
         if terminated:
             self._needs_reset = True
-        hand_links = HAND_LINKS["left"] + HAND_LINKS["right"]
-        shares = {
-            "feet": sum(forces.get(link, 0.0) for link in FOOT_LINKS) / self.weight,
-            "armrests": sum(forces.get(link, 0.0) for link in hand_links) / self.weight,
-            "seat": seat_share,
-        }
         info = self._info(f, success=success, fall=fall, seated=self._seated, weight_shares=shares, params=dict(self.params))
         return self._observe(f), float(reward), terminated, False, info

@@ -1,0 +1,47 @@
+"""Issue 7, acceptance criterion 2B (seed 002, VII-C, experiment B): the scripted
+armchair run ends seated, its weight shared across the feet, the armrests and
+the seat, with no joint or torque limit violated."""
+
+import numpy as np
+import pytest
+
+from contactgym.report import run_armchair
+
+#: Smallest share of the weight each group must carry at the end (the run gives
+#: about a third each: the controller spreads the force over the six contacts).
+MIN_SHARE = {"feet": 0.2, "armrests": 0.2, "seat": 0.2}
+#: The shares are the simulator's vertical contact forces over m g; the robot is at
+#: rest, so they sum to 1 up to the residual vertical acceleration and friction.
+SUM_TOLERANCE = 0.1
+#: Joint positions may pass a limit by this much (rad): the limits (52) are a
+#: preview on the accelerations, checked here once per decision (0.1 s).
+JOINT_LIMIT_TOLERANCE = 2e-3
+
+
+@pytest.fixture(scope="module")
+def chair():
+    return run_armchair(6.0)
+
+
+def test_the_robot_ends_seated(chair):
+    assert chair["fall"] is None
+    assert chair["success"] and chair["seated"]
+    assert chair["left_grasp"] < chair["right_grasp"] < chair["seated_at"] <= 6.0
+
+
+def test_the_weight_is_shared_across_feet_armrests_and_seat(chair):
+    shares = chair["shares"]
+    for group, minimum in MIN_SHARE.items():
+        assert shares[group] >= minimum, (group, shares)
+    assert sum(shares.values()) == pytest.approx(1.0, abs=SUM_TOLERANCE)
+
+
+def test_no_limit_is_violated(chair):
+    assert chair["limit_overrun"] <= JOINT_LIMIT_TOLERANCE
+    assert chair["torque_ratio"] <= 1.0 + 1e-9
+
+
+def test_the_robustness_criterion_is_positive_at_the_end(chair):
+    robustness = chair["data"][:, 7]
+    assert robustness[-1] > 0
+    assert np.all(np.isfinite(robustness))
