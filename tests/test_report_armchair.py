@@ -1,6 +1,6 @@
 """Issue 7, acceptance criterion 2B (seed 002, VII-C, experiment B): the scripted
 armchair run ends seated, its weight shared across the feet, the armrests and
-the seat, with no joint or torque limit violated."""
+the seat, with no joint or torque limit violated, and stays seated."""
 
 import numpy as np
 import pytest
@@ -16,6 +16,8 @@ SUM_TOLERANCE = 0.1
 #: Joint positions may pass a limit by this much (rad): the limits (52) are a
 #: preview on the accelerations, checked here once per decision (0.1 s).
 JOINT_LIMIT_TOLERANCE = 2e-3
+#: How far the pelvis may move vertically in the second after the robot is seated (m).
+PELVIS_DRIFT = 0.01
 
 
 @pytest.fixture(scope="module")
@@ -45,3 +47,11 @@ def test_the_robustness_criterion_is_positive_at_the_end(chair):
     robustness = chair["data"][:, 7]
     assert robustness[-1] > 0
     assert np.all(np.isfinite(robustness))
+
+
+def test_the_robot_stays_seated(chair):
+    after = chair["after"]
+    assert after["status"] == "running"
+    assert abs(after["pelvis_drop"]) <= PELVIS_DRIFT
+    for group, minimum in MIN_SHARE.items():
+        assert after["shares"][group] >= minimum, (group, after["shares"])

@@ -230,9 +230,11 @@ def run_armchair(duration: float) -> dict:
         events.append((info["time"], info))
         if term:
             break
+    after = _armchair_after(env, ARMCHAIR_AFTER) if info.get("success") else None
     env.close()
     return dict(
         data=np.array(rows), q=np.array(qs), joint_names=list(env.model.joint_names), success=bool(info.get("success")),
+        after=after,
         fall=info.get("fall"), shares=info.get("weight_shares", {}), seated=info.get("seated", False),
         limit_overrun=overrun, torque_ratio=torque, left_arm_share=left_share,
         left_grasp=_first(events, lambda i: "l_hand" in i["contacts"]),
@@ -240,6 +242,18 @@ def run_armchair(duration: float) -> dict:
         seated_at=_first(events, lambda i: i["success"]),
         transitions=sorted(ARMCHAIR_PLAN),
     )
+
+
+#: How long the closed loop keeps running once seated (s).
+ARMCHAIR_AFTER = 1.0
+
+
+def _armchair_after(env, duration: float) -> dict:
+    """Runs the closed loop ``duration`` s past the seated step (the environment has
+    terminated): the episode status, the weight shares and how far the pelvis sank."""
+    z0 = float(env.episode.q[2])
+    out = env.episode.step(int(round(duration / env.episode.control_dt)))
+    return dict(duration=duration, status=out["status"], shares=env.weight_shares(), pelvis_drop=z0 - float(env.episode.q[2]))
 
 
 def plan_step(plan: dict, action: int) -> int | None:
@@ -284,6 +298,12 @@ def armchair_lines(chair: dict) -> list[str]:
     p = PAPER_ARMCHAIR
     shares = ", ".join(f"{k} {100 * v:.0f} %" for k, v in chair["shares"].items())
     left = "n/a" if chair["left_arm_share"] is None else f"{100 * chair['left_arm_share']:.0f} %"
+    a = chair["after"]
+    d = chair["data"]
+    lowering = d[:, 0] > max(ARMCHAIR_PLAN)
+    rob = (d[~lowering, 7].min(), d[lowering, 7].min() if lowering.any() else float("nan"), d[-1, 7])
+    after_label = f"{ARMCHAIR_AFTER:.0f} s later" if a is None else f"{a['duration']:.0f} s later ({a['status']})"
+    after = "n/a" if a is None else ", ".join(f"{k} {100 * v:.0f} %" for k, v in a["shares"].items())
     return [
         f"Outcome: {'seated' if chair['success'] else 'not seated'}; fall: {chair['fall'] or 'no'}; "
         f"largest joint-limit overrun {1000 * chair['limit_overrun']:.1f} mrad, largest |tau| / tau_max "
@@ -295,11 +315,18 @@ def armchair_lines(chair: dict) -> list[str]:
         f"| right armrest held at | {_fmt(chair['right_grasp'])} | {p['right_grasp']:.0f} s |",
         f"| seated at | {_fmt(chair['seated_at'])} | {p['seated']:.0f} s |",
         f"| left arm's share before the right grasp | {left} | nearly half |",
-        f"| weight shares at the end | {shares} | {p['final']} (no seat force given) |",
+        f"| weight shares when seated | {shares} | {p['final']} (no seat force given) |",
+        f"| {after_label} | {after} | |",
+        f"| robustness (VI-C): smallest before / while lowering, at the end | {rob[0]:.1f} / {rob[1]:.1f}, {rob[2]:.1f} N "
+        "| the least robust phase is the waist moving down |",
         "",
-        "Departures: the seat contacts are under the thighs (on this robot they reach the seat",
-        "before the pelvis box), point contacts with 16-generator cones; the CoM and chest tasks",
-        "of the standing stack are dropped when lowering; the sequence is faster than the paper's.",
+        "Shares: the controller's contact forces over m g (vertical: every surface touched is",
+        "horizontal), the simulator confirming each contact touches. Departures from the paper:",
+        "the seat contacts are under the thighs (on this robot they reach the seat before the",
+        "pelvis box), point contacts with 16-generator cones; the standing stack's CoM task stays",
+        "until the lowering (the paper has none; without it the robot falls while reaching), and",
+        "the idle arm is held while the other reaches; the chest task is dropped when lowering;",
+        "the sequence is about 3.5 times faster than the paper's.",
     ]
 
 

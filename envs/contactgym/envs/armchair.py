@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from contactgym.envs.geometry import rot_z
-from contactgym.envs.base import FOOT_LINKS, HAND_CONTACTS, HAND_LINKS, HANDS, ContactEnv
+from contactgym.envs.base import FOOT_CONTACTS, FOOT_LINKS, HAND_CONTACTS, HAND_LINKS, HANDS, ContactEnv
 
 #: Pad orientation on a horizontal top (pad z down; pad x forward), before the chair's yaw.
 _PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
@@ -24,6 +24,10 @@ _SEAT_PRESS = 0.02
 #: The thigh links and their seat contacts.
 THIGH_LINKS = {"left": "l_hip_pitch_link", "right": "r_hip_pitch_link"}
 SEAT_CONTACTS = {"left": "seat_l", "right": "seat_r"}
+#: The contacts whose forces make each group's weight share.
+GROUP_CONTACTS = {
+    "feet": FOOT_CONTACTS, "armrests": tuple(HAND_CONTACTS[h] for h in HANDS), "seat": tuple(SEAT_CONTACTS.values()),
+}
 #: Middle of the thigh (link frame): its axis runs along -z from the hip.
 _THIGH_MID = 0.14
 #: Generators of the seat contacts' friction pyramids: as many force multipliers as
@@ -54,9 +58,10 @@ class ArmchairEnv(ContactEnv):
     ===  ==============================  =========================================
 
     A grasp starts a gaze at the armrest point (as in the paper) and a reach to
-    it from 10 cm above; once the hand holds, the gaze goes back to a point in
-    front of the robot. Lowering removes the CoM and chest tasks (the paper's
-    stack has neither), moves the pelvis down (upright) and back over the seat;
+    it from 10 cm above, and holds the other arm's joints while that arm is idle;
+    once the hand holds, the gaze goes back to a point in front of the robot.
+    Lowering removes the CoM and chest tasks (the paper's stack has neither),
+    moves the pelvis down (upright) and back over the seat;
     when the simulator sees a thigh on the seat, a point contact is added under
     that thigh (this robot's thighs reach the seat before its pelvis box does;
     a planar contact on each thigh would lock each leg between two rigid
@@ -66,10 +71,13 @@ class ArmchairEnv(ContactEnv):
     the hand targets are the armrest points. The seat contacts' forces are not in
     the observation's contact block (they are in ``info["forces"]``).
 
-    **Reward**: ``+10`` when seated safely (terminated: both thighs on the seat,
-    both hands on the armrests, feet down, each group carrying at least its
-    ``min_shares`` of the weight (seat 25 %, feet and armrests 10 %), the
-    robustness criterion positive, the controller's tick feasible),
+    **Reward**: ``+10`` when seated safely (terminated: both seat contacts and
+    both hand contacts made, the simulator seeing feet, hands and thighs
+    touching, each group carrying at least its ``min_shares`` of the weight
+    (seat 25 %, feet and armrests 10 %; ``info["weight_shares"]``, from the
+    controller's contact forces) and together the weight within
+    ``rest_tolerance`` (at rest), the robustness criterion positive, the
+    controller's tick feasible),
     ``-10`` on a fall, ``-0.01`` per step (time).
     **Truncated**: the time limit (8 s = 80 steps at 10 Hz).
 
@@ -90,8 +98,10 @@ class ArmchairEnv(ContactEnv):
     #: The gaze's "virtual point in front of the robot" after a grasp (world).
     gaze_front = (1.5, 0.0, 1.2)
     #: Shares of the weight the seat, the feet and the armrests must each carry
-    #: (simulator forces) for "seated safely".
+    #: for "seated safely".
     min_shares = {"seat": 0.25, "feet": 0.1, "armrests": 0.1}
+    #: "At rest": the contacts' vertical forces sum to the weight within this share.
+    rest_tolerance = 0.1
 
     def __init__(self, time_limit: float = 8.0, **kwargs):
         super().__init__(time_limit=time_limit, **kwargs)
@@ -140,10 +150,27 @@ class ArmchairEnv(ContactEnv):
             ep.cancel_option(self._gaze)
         self._gaze = ep.start_option("look_at", frame="head_camera", point=np.asarray(point, float), priority=25, timeout=self.time_limit)
 
+    def _hold_idle_arm(self, hand: str) -> None:
+        """Holds the joints of the arm other than ``hand``'s where they are (posture
+        task, priority 19, just above the reach) while that arm is idle; a new grasp
+        replaces the hold. Without it, when the reaching hand's task saturates at the
+        arm's limits, the CoM task (priority 10) swings the idle arm as a counterweight
+        into the chair."""
+        ep = self._episode
+        if "hold_arm" in ep.task_names:
+            ep.remove_task("hold_arm")
+        other = HANDS[1 - HANDS.index(hand)]
+        if self._hand_busy(other):
+            return
+        prefixes = tuple(f"{other[0]}_{part}" for part in ("shoulder", "elbow", "wrist"))
+        mask = [name.startswith(prefixes) for name in self.model.joint_names]
+        ep.add_task("hold_arm", "posture", priority=19, kp=25.0, target=np.asarray(ep.q[7:]), mask=mask)
+
     def _grasp(self, hand: str) -> None:
         p, r = self._armrest_target(hand)
         self._look(p)
         self._gaze_hand = hand
+        self._hold_idle_arm(hand)
         self._reach(hand, p, r)
 
     def _lower(self) -> None:
@@ -191,11 +218,19 @@ class ArmchairEnv(ContactEnv):
             self._look(self.gaze_front)
             self._gaze_hand = None
 
-    def _shares(self, forces: dict) -> dict[str, float]:
-        """Share of the weight on feet, armrests and seat (the simulator's contact forces)."""
-        hand_links = HAND_LINKS["left"] + HAND_LINKS["right"]
-        groups = {"feet": FOOT_LINKS, "armrests": hand_links, "seat": tuple(THIGH_LINKS.values()) + ("base_link",)}
-        return {k: sum(forces.get(link, 0.0) for link in links) / self.weight for k, links in groups.items()}
+    def _shares(self, f: dict) -> dict[str, float]:
+        """Share of the weight on feet, armrests and seat: the controller's normal
+        contact forces, vertical here since every surface touched is horizontal."""
+        return {k: sum(f["contact_force"].get(c, 0.0) for c in names) / self.weight for k, names in GROUP_CONTACTS.items()}
+
+    def weight_shares(self) -> dict[str, float]:
+        """The current shares of the weight on feet, armrests and seat (see ``_shares``)."""
+        return self._shares(self._features())
+
+    def _all_touching(self, f: dict) -> bool:
+        """The simulator sees both feet, both hands and both thighs touching."""
+        hands = all(any(link in f["touching"] for link in HAND_LINKS[h]) for h in HANDS)
+        return hands and all(link in f["touching"] for link in FOOT_LINKS + tuple(THIGH_LINKS.values()))
 
     def step(self, action):
         a = self._check_action(action)
@@ -206,16 +241,15 @@ class ArmchairEnv(ContactEnv):
         elif a == 3:
             self._lower()
         self._run(self.ticks_per_decision)
-        forces = dict(self._episode.link_forces())
-        self._update_contacts(forces)
+        self._update_contacts(dict(self._episode.link_forces()))
         f = self._features()
         fall = self._fall(f)
         hands_on = all(HAND_CONTACTS[h] in f["contact_force"] for h in HANDS)
-        feet_down = all(link in f["touching"] for link in FOOT_LINKS)
-        shares = self._shares(forces)
+        shares = self._shares(f)
         success = (
-            fall is None and self._seated and hands_on and feet_down
+            fall is None and self._seated and hands_on and self._all_touching(f)
             and all(shares[k] >= v for k, v in self.min_shares.items())
+            and abs(sum(shares.values()) - 1.0) <= self.rest_tolerance
             and f["ctrl"].robustness > 0 and f["ctrl"].status == "ok"
         )
         reward = -0.01 + (10.0 if success else 0.0) - (10.0 if fall is not None else 0.0)
