@@ -10,11 +10,12 @@ from contactgym.report import run_armchair
 #: Smallest share of the weight each group must carry at the end (the run gives
 #: about a third each: the controller spreads the force over the six contacts).
 MIN_SHARE = {"feet": 0.2, "armrests": 0.2, "seat": 0.2}
-#: The shares are the simulator's vertical contact forces over m g; the robot is at
-#: rest, so they sum to 1 up to the residual vertical acceleration and friction.
+#: The shares are the controller's vertical contact forces over m g (the simulator
+#: confirming each contact touches); at rest they sum to 1 up to the CoM's residual
+#: vertical acceleration.
 SUM_TOLERANCE = 0.1
 #: Joint positions may pass a limit by this much (rad): the limits (52) are a
-#: preview on the accelerations, checked here once per decision (0.1 s).
+#: preview on the accelerations; checked at every control tick (10 ms).
 JOINT_LIMIT_TOLERANCE = 2e-3
 #: How far the pelvis may move vertically in the second after the robot is seated (m).
 PELVIS_DRIFT = 0.01
@@ -41,6 +42,9 @@ def test_the_weight_is_shared_across_feet_armrests_and_seat(chair):
 def test_no_limit_is_violated(chair):
     assert chair["limit_overrun"] <= JOINT_LIMIT_TOLERANCE
     assert chair["torque_ratio"] <= 1.0 + 1e-9
+    # A tick may be infeasible on another level (the non-motion (22) of a seat
+    # contact just made), never on the limits.
+    assert not {"torque limits (51)", "joint limits (52)"} & set(chair["infeasible_levels"])
 
 
 def test_the_robustness_criterion_is_positive_at_the_end(chair):

@@ -189,7 +189,7 @@ ARMCHAIR_PLAN = {0.0: 1, 2.0: 2, 4.0: 3}
 
 
 def _armchair_row(env, info: dict) -> tuple:
-    """One decision's numbers: time, the vertical (simulator) forces on the feet, the
+    """One tick's numbers: time, the vertical (controller) forces on the feet, the
     armrests and the seat, the CoM and the robustness criterion."""
     shares = info["weight_shares"]
     com = env.model.com(env.episode.q)
@@ -200,43 +200,59 @@ def _first(times: list, key) -> float | None:
     return next((t for t, v in times if key(v)), None)
 
 
+def _limit_margins(env, lo: np.ndarray, hi: np.ndarray, effort: np.ndarray) -> tuple[float, float]:
+    """The last tick's largest joint-limit overrun (rad, negative inside) and largest
+    ``|tau| / tau_max`` of the applied torques."""
+    q = np.asarray(env.episode.q[7:])
+    overrun = max(float(np.max(lo - q)), float(np.max(q - hi)))
+    return overrun, float(np.max(np.abs(env.episode.applied_tau) / effort))
+
+
+def _failed_levels(ctrl) -> set[str]:
+    """The constraint levels with a nonzero slack at an infeasible tick."""
+    if ctrl.status == "ok":
+        return set()
+    return {n for n, s in zip(ctrl.level_names, ctrl.slacks) if s > 1e-6 and not n.startswith(("tasks", "damping"))}
+
+
 def run_armchair(duration: float) -> dict:
     """Experiment B: grasp left (gaze first), grasp right, lower the pelvis
-    (``ARMCHAIR_PLAN``), until seated or ``duration``. Per decision: the joint
-    positions normalized by their limits (0 lower, 1 upper: Fig. 9), the vertical
-    forces on feet, armrests and seat (Fig. 10), the CoM (Fig. 11), the
-    robustness (Fig. 12); over the run, the largest joint-limit overrun (rad) and
-    the largest ``|tau| / tau_max``; the times each hand holds and the robot sits,
-    the left arm's weight share just before the right grasp."""
-    env = ArmchairEnv(time_limit=duration + 1.0)
+    (``ARMCHAIR_PLAN``), until seated or ``duration``, one decision per control
+    tick (10 ms) so that every tick is checked. Per tick: the joint positions
+    normalized by their limits (0 lower, 1 upper: Fig. 9), the vertical forces on
+    feet, armrests and seat (Fig. 10), the CoM (Fig. 11), the robustness
+    (Fig. 12); over the run, the largest joint-limit overrun (rad), the largest
+    ``|tau| / tau_max``, the infeasible ticks and their levels; the times each
+    hand holds and the robot sits, the left arm's weight share just before the
+    right grasp; then 1 s more of the closed loop (``_armchair_after``)."""
+    env = ArmchairEnv(time_limit=duration + 1.0, decision_hz=100.0)
     env.reset(seed=0, options={"chair_x": -0.30, "chair_y": 0.0, "chair_yaw": 0.0})
     lo, hi = env.model.position_limits()
     effort = env.model.effort_limits()
     plan = {int(round(t * env.decision_hz)): a for t, a in ARMCHAIR_PLAN.items()}
-    rows, qs, events = [], [], []
-    overrun, torque = 0.0, 0.0
-    left_share = None
+    rows, qs, events, margins, failed = [], [], [], [], []
     right_step = plan_step(plan, 2)
+    left_share = None
     info: dict = {}
     for k in range(int(round(duration * env.decision_hz))):
         if k == right_step:
             left_share = info.get("forces", {}).get("l_hand", 0.0) / env.weight
         _, _, term, _, info = env.step(plan.get(k, 0))
-        q = np.asarray(env.episode.q[7:])
-        overrun = max(overrun, float(np.max(lo - q)), float(np.max(q - hi)))
-        torque = max(torque, float(np.max(np.abs(env.episode.applied_tau) / effort)))
+        margins.append(_limit_margins(env, lo, hi, effort))
+        failed.append(_failed_levels(env.episode.last_control()))
         rows.append(_armchair_row(env, info))
-        qs.append((q - lo) / (hi - lo))
+        qs.append((np.asarray(env.episode.q[7:]) - lo) / (hi - lo))
         events.append((info["time"], info))
         if term:
             break
     after = _armchair_after(env, ARMCHAIR_AFTER) if info.get("success") else None
     env.close()
+    m = np.array(margins)
     return dict(
         data=np.array(rows), q=np.array(qs), joint_names=list(env.model.joint_names), success=bool(info.get("success")),
-        after=after,
-        fall=info.get("fall"), shares=info.get("weight_shares", {}), seated=info.get("seated", False),
-        limit_overrun=overrun, torque_ratio=torque, left_arm_share=left_share,
+        after=after, fall=info.get("fall"), shares=info.get("weight_shares", {}), seated=info.get("seated", False),
+        limit_overrun=float(m[:, 0].max()), torque_ratio=float(m[:, 1].max()), left_arm_share=left_share,
+        infeasible_ticks=sum(1 for f in failed if f), infeasible_levels=sorted(set().union(*failed)), ticks=len(failed),
         left_grasp=_first(events, lambda i: "l_hand" in i["contacts"]),
         right_grasp=_first(events, lambda i: "r_hand" in i["contacts"]),
         seated_at=_first(events, lambda i: i["success"]),
@@ -306,8 +322,9 @@ def armchair_lines(chair: dict) -> list[str]:
     after = "n/a" if a is None else ", ".join(f"{k} {100 * v:.0f} %" for k, v in a["shares"].items())
     return [
         f"Outcome: {'seated' if chair['success'] else 'not seated'}; fall: {chair['fall'] or 'no'}; "
-        f"largest joint-limit overrun {1000 * chair['limit_overrun']:.1f} mrad, largest |tau| / tau_max "
-        f"{chair['torque_ratio']:.3f} (per decision).",
+        f"over {chair['ticks']} ticks, largest joint-limit overrun {1000 * chair['limit_overrun']:.1f} mrad, "
+        f"largest |tau| / tau_max {chair['torque_ratio']:.3f}; {chair['infeasible_ticks']} infeasible ticks "
+        f"({', '.join(chair['infeasible_levels']) or 'none'}).",
         "",
         "| | ours | the paper (HRP-2) |",
         "|---|---|---|",
