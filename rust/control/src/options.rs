@@ -43,8 +43,11 @@ pub enum OptionKind {
     Posture { target: DVector<f64> },
     /// Look at a world point with the camera `frame`.
     LookAt { frame: String, point: Vector3<f64> },
-    /// Lower the pelvis (`frame`, usually the base link) to `height`, upright.
-    LowerPelvis { frame: String, height: f64 },
+    /// Lower the pelvis (`frame`, usually the base link) to `height`, upright. With
+    /// `duration > 0` the height reference follows a minimum-jerk profile from the
+    /// frame's height at the last tick to `height` over `duration` seconds (with its
+    /// velocity and acceleration fed forward in (48)); `0` sets the target at once.
+    LowerPelvis { frame: String, height: f64, duration: f64 },
 }
 
 /// How an option ended.
@@ -79,10 +82,26 @@ pub struct Behaviour {
     /// The task it owns (if any).
     pub task: Option<String>,
     infeasible_run: usize,
-    /// Reach only: the straight move along the normal `(t0, from, to, duration)`.
-    normal_path: Option<(f64, Vector3<f64>, Vector3<f64>, f64)>,
+    /// The straight minimum-jerk move of the task's target `(t0, from, to, duration)`:
+    /// a reach's final move along the normal, or a timed lowering of the pelvis.
+    path: Option<Path>,
     /// Release only, once converged: the task holding the released frame.
     pub hold: Option<String>,
+}
+
+/// A straight move `(t0, from, to, duration)` (see [`min_jerk`]).
+type Path = (f64, Vector3<f64>, Vector3<f64>, f64);
+
+/// Position, velocity and acceleration at time `t` of the minimum-jerk move `path`,
+/// `s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`, `tau = (t - t0) / duration` clamped to [0, 1].
+fn min_jerk(path: Path, t: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let (t0, from, to, duration) = path;
+    let tau = ((t - t0) / duration).clamp(0.0, 1.0);
+    let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    let sd = if tau < 1.0 { 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration } else { 0.0 };
+    let sdd = if tau < 1.0 { 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (duration * duration) } else { 0.0 };
+    let d = to - from;
+    (from + d * s, d * sd, d * sdd)
 }
 
 /// Option tuning shared by all options.
@@ -138,6 +157,7 @@ impl Controller {
         let name = format!("option{id}");
         let model = self.model.clone();
         let frame = |n: &str| model.frame_id(n).map_err(ControlError::from);
+        let mut path = None;
         let task = match &kind {
             OptionKind::Reach { frame: f, target, approach, .. } => {
                 finite("reach target", target.trans.as_slice())?;
@@ -193,8 +213,14 @@ impl Controller {
                 gain: Gain::Constant { kp: 30.0, kd: None },
                 kind: TaskKind::Gaze { frame: frame(f)?, point: *point, image_target: Vector2::zeros() },
             }),
-            OptionKind::LowerPelvis { frame: f, height } => {
+            OptionKind::LowerPelvis { frame: f, height, duration } => {
                 finite("height", &[*height])?;
+                if !(duration.is_finite() && *duration >= 0.0) {
+                    return Err(ControlError::InvalidValue { name: "duration".into(), reason: "must be finite and >= 0".into() });
+                }
+                let start = Vector3::new(0.0, 0.0, frame_placement(&self.model, &self.data, frame(f)?).trans.z);
+                let end = Vector3::new(0.0, 0.0, *height);
+                path = (*duration > 0.0).then_some((self.time, start, end, *duration));
                 Some(Task {
                     name: name.clone(),
                     priority,
@@ -203,7 +229,7 @@ impl Controller {
                     kind: TaskKind::Pose {
                         frame: frame(f)?,
                         mask: [false, false, true, true, true, false],
-                        target: Se3::new(Matrix3::identity(), Vector3::new(0.0, 0.0, *height)),
+                        target: Se3::new(Matrix3::identity(), if *duration > 0.0 { start } else { end }),
                         velocity: Vector6::zeros(),
                         acceleration: Vector6::zeros(),
                     },
@@ -218,7 +244,7 @@ impl Controller {
             None => None,
         };
         let phase = if matches!(kind, OptionKind::Reach { .. }) { OptionPhase::Approach } else { OptionPhase::Holding };
-        self.behaviours.push(Behaviour { id, kind, phase, started: self.time, timeout, priority, task: task_name, infeasible_run: 0, normal_path: None, hold: None });
+        self.behaviours.push(Behaviour { id, kind, phase, started: self.time, timeout, priority, task: task_name, infeasible_run: 0, path, hold: None });
         Ok(id)
     }
 
@@ -315,7 +341,6 @@ impl Controller {
         let t = self.time;
         let model = self.model.clone();
         let mut finished = Vec::new();
-        let mut retarget: Vec<(String, Vector3<f64>, Vector3<f64>, Vector3<f64>)> = Vec::new();
         for b in &mut self.behaviours {
             if matches!(b.phase, OptionPhase::Done(_)) {
                 continue;
@@ -341,19 +366,8 @@ impl Controller {
                             let from = approach_pose(target, *approach).trans;
                             let to = approach_pose(target, -p.overshoot).trans;
                             let duration = ((to - from).norm() / p.normal_speed).max(p.dt_floor());
-                            b.normal_path = Some((t, from, to, duration));
+                            b.path = Some((t, from, to, duration));
                         }
-                    }
-                }
-                (OptionKind::Reach { .. }, OptionPhase::Normal) => {
-                    if let (Some(task), Some((t0, from, to, duration))) = (task, b.normal_path) {
-                        // Minimum-jerk profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 along the normal.
-                        let tau = ((t - t0) / duration).clamp(0.0, 1.0);
-                        let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-                        let sd = if tau < 1.0 { 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration } else { 0.0 };
-                        let sdd = if tau < 1.0 { 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (duration * duration) } else { 0.0 };
-                        let d = to - from;
-                        retarget.push((task.name.clone(), from + d * s, d * sd, d * sdd));
                     }
                 }
                 (OptionKind::Reach { .. }, _) => {}
@@ -378,17 +392,29 @@ impl Controller {
                 }
             }
         }
-        for (name, pos, vel, acc) in retarget {
-            if let Some(task) = self.tasks.iter_mut().find(|x| x.name == name) {
-                if let TaskKind::Pose { target, velocity, acceleration, .. } = &mut task.kind {
-                    target.trans = pos;
-                    *velocity = Vector6::new(vel.x, vel.y, vel.z, 0.0, 0.0, 0.0);
-                    *acceleration = Vector6::new(acc.x, acc.y, acc.z, 0.0, 0.0, 0.0);
-                }
-            }
-        }
+        self.follow_paths(t);
         for (id, ev) in finished {
             self.finish_option(id, ev);
+        }
+    }
+}
+
+impl Controller {
+    /// Moves the targets of the running options' tasks that follow a path (a reach's
+    /// move along the normal, a timed lowering) to the path's point at time `t`, with
+    /// its velocity and acceleration as the reference of (48).
+    fn follow_paths(&mut self, t: f64) {
+        for b in &self.behaviours {
+            let (Some(path), Some(name)) = (b.path, &b.task) else { continue };
+            if matches!(b.phase, OptionPhase::Done(_)) {
+                continue;
+            }
+            let (pos, vel, acc) = min_jerk(path, t);
+            if let Some(TaskKind::Pose { target, velocity, acceleration, .. }) = self.tasks.iter_mut().find(|x| &x.name == name).map(|x| &mut x.kind) {
+                target.trans = pos;
+                *velocity = Vector6::new(vel.x, vel.y, vel.z, 0.0, 0.0, 0.0);
+                *acceleration = Vector6::new(acc.x, acc.y, acc.z, 0.0, 0.0, 0.0);
+            }
         }
     }
 }

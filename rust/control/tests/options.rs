@@ -110,7 +110,7 @@ fn move_com_and_look_at_converge_and_timeouts_fire() {
     let look = ctrl.start_option(OptionKind::LookAt { frame: "head_camera".into(), point: Vector3::new(1.0, 0.5, 1.0) }, 25, 3.0).unwrap();
     // A pelvis move given too little time times out.
     let z0 = q[2];
-    let low = ctrl.start_option(OptionKind::LowerPelvis { frame: "base_link".into(), height: z0 - 0.05 }, 28, 0.2).unwrap();
+    let low = ctrl.start_option(OptionKind::LowerPelvis { frame: "base_link".into(), height: z0 - 0.05, duration: 0.0 }, 28, 0.2).unwrap();
     let mut events = Vec::new();
     for _ in 0..3000 {
         let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
@@ -125,6 +125,38 @@ fn move_com_and_look_at_converge_and_timeouts_fire() {
     assert!(events.contains(&(low, OptionEvent::TimedOut)), "{events:?}");
     let c = com::com(&model, &mut data, q.as_slice()).unwrap();
     assert!((c - (c0 + Vector3::new(0.02, 0.03, -0.02))).norm() < 0.011);
+}
+
+#[test]
+fn timed_lowering_follows_a_minimum_jerk_height() {
+    let model = humanoid();
+    let mut q = standing_configuration(&model);
+    let mut v = DVector::zeros(model.nv);
+    let mut ctrl = standing_controller(&model, &q);
+    ctrl.remove_task("com").unwrap();
+    let dt = ctrl.params.dt;
+    // One tick first: the descent starts from the pelvis height of the last tick.
+    let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
+    integrate_step(&model, &mut q, &mut v, &out.ddq, dt);
+    let (z0, depth, duration) = (q[2], 0.05, 0.5);
+    let low = ctrl.start_option(OptionKind::LowerPelvis { frame: "base_link".into(), height: z0 - depth, duration }, 20, 3.0).unwrap();
+    let mut worst = 0.0f64;
+    let mut events = Vec::new();
+    for tick in 1..=3000 {
+        let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
+        integrate_step(&model, &mut q, &mut v, &out.ddq, dt);
+        events.extend(ctrl.drain_option_events());
+        let tau = (tick as f64 * dt / duration).min(1.0);
+        let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        worst = worst.max((q[2] - (z0 - depth * s)).abs());
+        if !events.is_empty() {
+            break;
+        }
+    }
+    assert_eq!(events, vec![(low, OptionEvent::Converged)]);
+    // The height tracks the profile (its velocity and acceleration fed forward) within 2 mm.
+    assert!(worst < 2e-3, "largest height error {worst}");
+    assert!(ctrl.start_option(OptionKind::LowerPelvis { frame: "base_link".into(), height: z0, duration: -1.0 }, 20, 1.0).is_err());
 }
 
 #[test]

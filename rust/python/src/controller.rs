@@ -294,9 +294,10 @@ impl PyController {
     /// ``target``, ``rotation``, ``approach``, ``contact`` name, ``size``, ``mu``),
     /// ``"release"`` (``contact``), ``"move_com"`` (``target``), ``"posture"``
     /// (``target``), ``"look_at"`` (``frame``, ``point``), ``"lower_pelvis"``
-    /// (``frame``, ``height``).
+    /// (``frame``, ``height``, ``duration``: 0 sets the height target at once, more
+    /// lowers it along a minimum-jerk profile over that many seconds).
     #[pyo3(signature = (kind, priority = 20, timeout = 5.0, frame = None, target = None, rotation = None, approach = 0.1,
-        contact = None, size = (0.05, 0.05), mu = 0.8, point = None, height = None))]
+        contact = None, size = (0.05, 0.05), mu = 0.8, point = None, height = None, duration = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn start_option(
         &mut self,
@@ -312,8 +313,9 @@ impl PyController {
         mu: f64,
         point: Option<&Bound<'_, PyAny>>,
         height: Option<f64>,
+        duration: f64,
     ) -> PyResult<usize> {
-        start_option(&mut self.ctrl, kind, priority, timeout, frame, target, rotation, approach, contact, size, mu, point, height)
+        start_option(&mut self.ctrl, kind, priority, timeout, frame, target, rotation, approach, contact, size, mu, point, height, duration)
     }
 
     /// ``"approach"``, ``"normal"``, ``"holding"`` or the terminal event name.
@@ -553,6 +555,7 @@ pub(crate) fn start_option(
     mu: f64,
     point: Option<&Bound<'_, PyAny>>,
     height: Option<f64>,
+    duration: f64,
 ) -> PyResult<usize> {
     let need = |what: &str| PyValueError::new_err(format!("option '{kind}' needs {what}="));
     let option = match kind {
@@ -571,7 +574,9 @@ pub(crate) fn start_option(
             frame: frame.ok_or_else(|| need("frame"))?,
             point: vector3(point.ok_or_else(|| need("point"))?, "point")?,
         },
-        "lower_pelvis" => OptionKind::LowerPelvis { frame: frame.ok_or_else(|| need("frame"))?, height: height.ok_or_else(|| need("height"))? },
+        "lower_pelvis" => {
+            OptionKind::LowerPelvis { frame: frame.ok_or_else(|| need("frame"))?, height: height.ok_or_else(|| need("height"))?, duration }
+        }
         other => {
             return Err(PyValueError::new_err(format!(
                 "option kind '{other}' is not one of reach, release, move_com, posture, look_at, lower_pelvis"

@@ -435,7 +435,7 @@ impl PyEpisode {
     /// See ``Controller.start_option``. A ``reach`` ends with ``"touch"`` when the
     /// simulator detects the touch of the reaching link on a scene surface.
     #[pyo3(signature = (kind, priority = 20, timeout = 5.0, frame = None, target = None, rotation = None, approach = 0.1,
-        contact = None, size = (0.05, 0.05), mu = 0.8, point = None, height = None))]
+        contact = None, size = (0.05, 0.05), mu = 0.8, point = None, height = None, duration = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn start_option(
         &mut self,
@@ -451,8 +451,9 @@ impl PyEpisode {
         mu: f64,
         point: Option<&Bound<'_, PyAny>>,
         height: Option<f64>,
+        duration: f64,
     ) -> PyResult<usize> {
-        ctl::start_option(self.ep.controller_mut(), kind, priority, timeout, frame, target, rotation, approach, contact, size, mu, point, height)
+        ctl::start_option(self.ep.controller_mut(), kind, priority, timeout, frame, target, rotation, approach, contact, size, mu, point, height, duration)
     }
 
     fn option_status(&self, id: usize) -> PyResult<String> {
