@@ -342,8 +342,9 @@ def armchair_lines(chair: dict) -> list[str]:
         "the seat contacts are under the thighs (on this robot they reach the seat before the",
         "pelvis box), point contacts with 16-generator cones; the standing stack's CoM task stays",
         "until the lowering (the paper has none; without it the robot falls while reaching), and",
-        "the idle arm is held while the other reaches; the chest task is dropped when lowering;",
-        "the sequence is about 3.5 times faster than the paper's.",
+        "the idle arm is held while the other reaches; the chest task is dropped when lowering,",
+        "and the pelvis height follows a 1.5 s minimum-jerk profile (a step target unloaded the",
+        "contacts: robustness 0); the sequence is about 3.5 times faster than the paper's.",
     ]
 
 

@@ -61,7 +61,7 @@ class ArmchairEnv(ContactEnv):
     it from 10 cm above, and holds the other arm's joints while that arm is idle;
     once the hand holds, the gaze goes back to a point in front of the robot.
     Lowering removes the CoM and chest tasks (the paper's stack has neither),
-    moves the pelvis down (upright) and back over the seat;
+    moves the pelvis down (upright, in ``lower_duration``) and back over the seat;
     when the simulator sees a thigh on the seat, a point contact is added under
     that thigh (this robot's thighs reach the seat before its pelvis box does;
     a planar contact on each thigh would lock each leg between two rigid
@@ -95,6 +95,11 @@ class ArmchairEnv(ContactEnv):
     grasp_x = 0.20
     #: Pelvis target when lowering, chair frame: 10 cm behind the seat's front edge.
     pelvis_x = 0.15
+    #: Time the pelvis takes down (s, minimum-jerk height profile): a step target
+    #: asked for ~5 m/s^2 downwards and unloaded the contacts (robustness 0).
+    lower_duration = 1.5
+    #: How long a thigh must touch the seat without a break before its contact is made (s).
+    seat_settle = 0.05
     #: The gaze's "virtual point in front of the robot" after a grasp (world).
     gaze_front = (1.5, 0.0, 1.2)
     #: Shares of the weight the seat, the feet and the armrests must each carry
@@ -131,6 +136,7 @@ class ArmchairEnv(ContactEnv):
         for h in HANDS:
             self._hands[h]["target"] = self._armrest_target(h)[0]
         self._lowering = False
+        self._thigh_since: dict[str, float | None] = {side: None for side in THIGH_LINKS}
         self._gaze: int | None = None
         self._gaze_hand: str | None = None
         f = self._features()
@@ -181,7 +187,9 @@ class ArmchairEnv(ContactEnv):
         target = self._chair_point(np.array([self.pelvis_x, 0.0, 0.0]))
         ep.add_task("pelvis_xy", "pose", priority=20, kp=20.0, frame="base_link", target=[target[0], target[1], 0.0], mask=[True, True, False, False, False, False])
         height = self.seat_top + _BASE_ABOVE_THIGH_UNDERSIDE - _SEAT_PRESS
-        ep.start_option("lower_pelvis", frame="base_link", height=height, priority=20, timeout=self.time_limit)
+        ep.start_option(
+            "lower_pelvis", frame="base_link", height=height, duration=self.lower_duration, priority=20, timeout=self.time_limit,
+        )
         self._lowering = True
 
     def _seat_contact(self, side: str) -> None:
@@ -207,13 +215,23 @@ class ArmchairEnv(ContactEnv):
             offset_rotation=rot.T @ frame, mu=0.8, generators=_SEAT_GENERATORS,
         )
 
+    def _land_thighs(self, forces: dict) -> None:
+        """Seat contacts for the thighs that have touched the seat without a break for
+        ``seat_settle`` (a bounce must not make a contact)."""
+        for side, link in THIGH_LINKS.items():
+            if forces.get(link, 0.0) <= 1.0:
+                self._thigh_since[side] = None
+            elif self._thigh_since[side] is None:
+                self._thigh_since[side] = self.time
+            since = self._thigh_since[side]
+            if since is not None and self.time - since >= self.seat_settle and SEAT_CONTACTS[side] not in self._episode.contact_names:
+                self._seat_contact(side)
+
     def _update_contacts(self, forces: dict) -> None:
-        """Seat contacts for thighs that touch while lowering; the gaze goes back
-        to the front once the gazed hand holds its armrest."""
+        """Seat contacts while lowering (``_land_thighs``); the gaze goes back to the
+        front once the gazed hand holds its armrest."""
         if self._lowering:
-            for side, link in THIGH_LINKS.items():
-                if forces.get(link, 0.0) > 1.0 and SEAT_CONTACTS[side] not in self._episode.contact_names:
-                    self._seat_contact(side)
+            self._land_thighs(forces)
         if self._gaze_hand is not None and HAND_CONTACTS[self._gaze_hand] in self._episode.contact_names:
             self._look(self.gaze_front)
             self._gaze_hand = None
