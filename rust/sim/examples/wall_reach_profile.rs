@@ -1,8 +1,10 @@
-//! Profiling harness of one WallReach-v0 episode at the environment's rates (control
-//! 10 ms, physics 5 ms, self-collisions off, forces first, armature 1e-3 per N m): the
-//! robot settles 0.3 s, a chest push of `F` N lasts 0.2 s, both hands reach the wall at
-//! once (what the capture-point baseline does on a strong push), 4 s or until the
-//! episode ends. Prints the wall time split into controller, physics and the rest.
+//! Profiling harness of WallReach-v0 episodes with the environment's recipe (control
+//! 10 ms, physics 5 ms, self-collisions off, forces first, armature 3e-3 per N m,
+//! constant reach gain kp 300, 5 cm approach, the robustness criterion once per
+//! 10-tick decision): the robot settles 0.3 s, a chest push of `F` N lasts 0.2 s and
+//! both hands reach the wall as it starts, without the CoM and chest tasks (what
+//! reach-immediately does), 4 s or until the episode ends. Prints the wall time split
+//! into controller, physics and the rest.
 //!
 //! `cargo run --release -p contactgym-sim --example wall_reach_profile [episodes]`
 
@@ -19,10 +21,10 @@ fn main() {
     let episodes: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(6);
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/humanoid/humanoid.urdf");
     let model = Arc::new(Model::from_urdf_file(path, true).unwrap());
-    let mut p = EpisodeParams { control_dt: 0.01, physics_dt: 0.005, failed_ticks: 50, ..Default::default() };
+    let mut p = EpisodeParams { control_dt: 0.01, physics_dt: 0.005, failed_ticks: 50, robustness_every: 10, ..Default::default() };
     p.sim.self_collisions = false;
     p.controller.forces_first = true;
-    p.sim.armature = contactgym_control::effort_scaled_armature(&model, 1e-3);
+    p.sim.armature = contactgym_control::effort_scaled_armature(&model, 3e-3);
     if std::env::var("STAND").is_ok() {
         // Standing only: 4 s on the floor.
         let mut ep = Episode::new(model.clone(), &Scene::flat_floor(0.8), p.clone()).unwrap();
@@ -53,7 +55,8 @@ fn main() {
         ep.push(chest, Vector3::zeros(), Vector3::new(f, 0.0, 0.0), 0.2).unwrap();
         let start = Instant::now();
         for step in 0..40 {
-            if step == 1 {
+            if step == 0 {
+                ep.controller_mut().option_params.reach_gain = (300.0, 300.0, 0.0);
                 for t in ["com", "chest"] {
                     let _ = ep.controller_mut().remove_task(t);
                 }
