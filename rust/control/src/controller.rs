@@ -211,12 +211,33 @@ pub struct Controller {
     robustness: Robustness,
     generators: Vec<Vector6<f64>>,
     layout: Vec<(LevelKind, usize)>,
-    output: ControlOutput,
+    pub(crate) output: ControlOutput,
     // Options (see crate::options).
     pub(crate) behaviours: Vec<crate::options::Behaviour>,
     pub(crate) next_option_id: usize,
     pub(crate) option_events: Vec<(usize, crate::options::OptionEvent)>,
     pub option_params: crate::options::OptionParams,
+}
+
+/// An [`Extract`] over the controller's fields (a macro so that the borrow of its
+/// solver's solution stays disjoint).
+macro_rules! extractor {
+    ($c:ident) => {
+        Extract {
+            model: &$c.model,
+            params: &$c.params,
+            contacts: &$c.contacts,
+            work: &$c.work,
+            kinds: &$c.kinds,
+            hierarchy: &$c.hierarchy,
+            b: &$c.b,
+            m: &$c.m,
+            base: $c.data.omi[0],
+            robustness: &mut $c.robustness,
+            generators: &mut $c.generators,
+            output: &mut $c.output,
+        }
+    };
 }
 
 impl Controller {
@@ -544,38 +565,38 @@ impl Controller {
     /// One control tick at state `(q, v)`. Advances the controller time by `dt`.
     pub fn compute(&mut self, q: &[f64], v: &[f64]) -> Result<&ControlOutput> {
         let start = Instant::now();
+        self.check_state(q, v)?;
+        self.prepare(q, v)?;
+        let sol = self.solver.solve(&self.hierarchy)?;
+        let status = solver_status(&self.kinds, &sol.status);
+        extractor!(self).run(&sol.x, &sol.slacks, sol.iterations, status);
+        self.advance(q, v, start);
+        Ok(&self.output)
+    }
+
+    /// Checks `q` (unit quaternion, size, finite) and `v` (size, finite).
+    pub(crate) fn check_state(&self, q: &[f64], v: &[f64]) -> Result<()> {
         check_configuration(&self.model, q)?;
         if v.len() != self.model.nv {
             return Err(contactgym_dynamics::DynamicsError::Shape { name: "v".into(), expected: self.model.nv, got: v.len() }.into());
         }
-        finite("v", v)?;
-        self.prepare(q, v)?;
-        let sol = self.solver.solve(&self.hierarchy)?;
-        let status = match sol.status {
-            Status::Optimal => None,
-            Status::MaxIterations => Some(ControlStatus::MaxIterations),
-            Status::NumericalError { level } => Some(ControlStatus::SolverFailed { level: self.kinds[level].name() }),
-        };
-        let mut ex = Extract {
-            model: &self.model,
-            params: &self.params,
-            contacts: &self.contacts,
-            work: &self.work,
-            kinds: &self.kinds,
-            hierarchy: &self.hierarchy,
-            b: &self.b,
-            m: &self.m,
-            base: self.data.omi[0],
-            robustness: &mut self.robustness,
-            generators: &mut self.generators,
-            output: &mut self.output,
-        };
-        ex.run(sol, status);
+        finite("v", v)
+    }
+
+    /// Reads the output (torques, forces, indicators, status) from a solution
+    /// `x = (qdd, lambda)` of the prepared hierarchy, its slacks and solver status.
+    pub(crate) fn extract(&mut self, x: &DVector<f64>, slacks: &[DVector<f64>], iterations: usize, status: &Status) {
+        let status = solver_status(&self.kinds, status);
+        extractor!(self).run(x, slacks, iterations, status);
+    }
+
+    /// Ends a tick: the options react to its output, the time advances by `dt`,
+    /// the tick's wall time since `start` is recorded.
+    pub(crate) fn advance(&mut self, q: &[f64], v: &[f64], start: Instant) {
         self.update_options(q, v);
         self.output.time = self.time;
         self.time += self.params.dt;
         self.output.tick_time_us = start.elapsed().as_secs_f64() * 1e6;
-        Ok(&self.output)
     }
 
     /// Advances the contact ramps and writes the hierarchy for `(q, v)`.
@@ -763,6 +784,15 @@ fn write_dynamics_rows(a: &mut DMatrix<f64>, rows: std::ops::Range<usize>, m: &D
     }
 }
 
+/// The controller status of a solver status (`None`: optimal).
+fn solver_status(kinds: &[LevelKind], status: &Status) -> Option<ControlStatus> {
+    match status {
+        Status::Optimal => None,
+        Status::MaxIterations => Some(ControlStatus::MaxIterations),
+        Status::NumericalError { level } => Some(ControlStatus::SolverFailed { level: kinds[*level].name() }),
+    }
+}
+
 /// The fields the extraction of a solution reads and writes (split borrows).
 struct Extract<'a> {
     model: &'a Model,
@@ -781,9 +811,8 @@ struct Extract<'a> {
 
 impl Extract<'_> {
     /// Reads torques, forces and indicators from the solution.
-    fn run(&mut self, sol: &contactgym_hqp::Solution, solver_status: Option<ControlStatus>) {
+    fn run(&mut self, x: &DVector<f64>, slacks: &[DVector<f64>], iterations: usize, solver_status: Option<ControlStatus>) {
         let nv = self.model.nv;
-        let x = &sol.x;
         for i in 0..nv {
             self.output.ddq[i] = x[i];
         }
@@ -844,7 +873,7 @@ impl Extract<'_> {
             self.robustness.evaluate(self.generators, &self.base, &self.output.base_wrench, self.params.characteristic_length);
         let mut status = solver_status;
         for (k, kind) in self.kinds.iter().enumerate() {
-            let w = sol.slacks[k].norm();
+            let w = slacks[k].norm();
             self.output.slacks[k] = w;
             if status.is_none() && kind.is_constraint() {
                 let lvl = &self.hierarchy.levels[k];
@@ -855,7 +884,7 @@ impl Extract<'_> {
             }
         }
         self.output.status = Some(status.unwrap_or(ControlStatus::Ok));
-        self.output.iterations = sol.iterations;
+        self.output.iterations = iterations;
     }
 }
 

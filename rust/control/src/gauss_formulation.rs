@@ -11,16 +11,23 @@
 //! the chart map `a = T xddot + Tdot xdot`, `T = diag(R0^T, J_omega^base, 1)`.
 //! The hierarchy is otherwise level for level the tangent controller's, so the
 //! two formulations must give the same torques and (mapped) accelerations.
+//!
+//! [`GaussFormulation::tick`] runs a whole control tick this way (what
+//! `contactgym_sim::Episode` does with `Formulation::Gauss`): the controller's
+//! contact ramps, options, time and output advance as in [`Controller::compute`],
+//! the torques being those of eq. (37). It allocates (dense matrices per tick),
+//! unlike the tangent controller.
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use contactgym_dynamics::gauss::{Chart, GaussData, GaussModel, OmegaFrame};
 use contactgym_dynamics::Model;
-use contactgym_hqp::{ActiveSetSolver, Hierarchy, Level, Options};
+use contactgym_hqp::{ActiveSetSolver, Hierarchy, Level, Options, Status};
 
-use crate::controller::{Controller, LevelKind};
+use crate::controller::{ControlOutput, Controller, LevelKind};
 use crate::error::Result;
 
 /// Result of one tick on the paper coordinates.
@@ -31,7 +38,10 @@ pub struct PaperTick {
     pub ddq: DVector<f64>,
     pub tau: DVector<f64>,
     pub lambda: DVector<f64>,
-    pub slacks: Vec<f64>,
+    /// The slack of every level.
+    pub slacks: Vec<DVector<f64>>,
+    pub status: Status,
+    pub iterations: usize,
 }
 
 /// The controller's stack on the paper coordinates (eq. (37)).
@@ -39,13 +49,49 @@ pub struct GaussFormulation {
     pub gauss: GaussModel,
     data: GaussData,
     solver: ActiveSetSolver,
+    /// Solves the tangent hierarchy for the comparison of [`GaussFormulation::tick`].
+    reference: ActiveSetSolver,
 }
 
 impl GaussFormulation {
     pub fn new(model: Arc<Model>, chart: Chart, options: Options) -> Result<Self> {
         let gauss = GaussModel::new(model, chart)?;
         let data = gauss.data();
-        Ok(GaussFormulation { gauss, data, solver: ActiveSetSolver::new(options) })
+        Ok(GaussFormulation { gauss, data, solver: ActiveSetSolver::new(options.clone()), reference: ActiveSetSolver::new(options) })
+    }
+
+    /// One control tick of `ctrl` at `(q, v)` solved on the paper coordinates (eq. (37)):
+    /// as [`Controller::compute`] (state checked, ramps, options and time advanced, the
+    /// output's forces and indicators read from `(qdd, lambda)`, `qdd = T xddot + Tdot xdot`),
+    /// with the torques of eq. (37) (the joint rows of (32)). With `tangent`, the tangent
+    /// controller's torques and accelerations `(tau, qdd)` on the same hierarchy and state
+    /// are written there (its own warm-started solver), for comparison; that solve is not
+    /// in `tick_time_us`.
+    pub fn tick<'c>(
+        &mut self,
+        ctrl: &'c mut Controller,
+        q: &[f64],
+        v: &[f64],
+        tangent: Option<(&mut DVector<f64>, &mut DVector<f64>)>,
+    ) -> Result<&'c ControlOutput> {
+        let start = Instant::now();
+        ctrl.check_state(q, v)?;
+        let p = self.compute(ctrl, q, v)?;
+        let paper_us = start.elapsed();
+        if let Some((tau, ddq)) = tangent {
+            let sol = self.reference.solve(&ctrl.hierarchy)?;
+            ctrl.extract(&sol.x, &sol.slacks, sol.iterations, &sol.status);
+            tau.copy_from(&ctrl.output.tau);
+            ddq.copy_from(&ctrl.output.ddq);
+        }
+        let resumed = Instant::now();
+        let mut x = p.ddq.clone().resize_vertically(p.ddq.len() + p.lambda.len(), 0.0);
+        x.rows_mut(p.ddq.len(), p.lambda.len()).copy_from(&p.lambda);
+        ctrl.extract(&x, &p.slacks, p.iterations, &p.status);
+        ctrl.output.tau.copy_from(&p.tau);
+        ctrl.advance(q, v, resumed);
+        ctrl.output.tick_time_us += paper_us.as_secs_f64() * 1e6;
+        Ok(&ctrl.output)
     }
 
     /// Builds and solves the stack of `ctrl` at `(q, v)` on the paper coordinates.
@@ -67,6 +113,11 @@ impl GaussFormulation {
         }
         let tdot_xd = g.acceleration_to_tangent(&x, &xd, &vec![0.0; nx])?;
         g.compute_terms(&mut self.data, &x, &xd)?;
+        // The rotor inertias of the joints (the tangent controller's armature): the
+        // chart is the identity on the joint coordinates.
+        for (j, a) in ctrl.params.armature.iter().enumerate() {
+            self.data.mass_matrix[(nb + j, nb + j)] += a;
+        }
         let proj = g.projector(&x)?;
         let xdv = DVector::from_column_slice(&xd);
         // Velocity-product and gravity forces: N xdot - M (g; 0; 0).
@@ -169,7 +220,7 @@ impl GaussFormulation {
         let ddq = &t * &xdd + &tdot_xd;
         let gen_force = &self.data.mass_matrix * &xdd + &h - &jtg * &lambda;
         let tau = gen_force.rows(nb, model.njoints()).into_owned();
-        Ok(PaperTick { xddot: xdd, ddq, tau, lambda, slacks: sol.slack_norms() })
+        Ok(PaperTick { xddot: xdd, ddq, tau, lambda, slacks: sol.slacks.clone(), status: sol.status.clone(), iterations: sol.iterations })
     }
 }
 
