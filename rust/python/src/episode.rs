@@ -6,7 +6,7 @@
 use contactgym_control::stacks::humanoid_standing;
 use contactgym_control::ControllerParams;
 use contactgym_sim::episode::EpisodeRecords;
-use contactgym_sim::{Consistency, Episode, EpisodeParams, Scene, SimError, SimParams, SurfaceShape};
+use contactgym_sim::{Consistency, Episode, EpisodeParams, Formulation, Scene, SimError, SimParams, SurfaceShape};
 use nalgebra::{DVector, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -77,6 +77,10 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
     d.set_item("normal_force_pred", PyArray1::from_slice(py, &r.normal_force_pred))?;
     d.set_item("normal_force_sim", PyArray1::from_slice(py, &r.normal_force_sim))?;
     d.set_item("contact_names", r.contact_names.clone())?;
+    if !r.tau_gap.is_empty() {
+        d.set_item("tau_gap", PyArray1::from_slice(py, &r.tau_gap))?;
+        d.set_item("qdd_gap", PyArray1::from_slice(py, &r.qdd_gap))?;
+    }
     Ok(d)
 }
 
@@ -95,6 +99,14 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
 /// the episode), ``record``/``record_vectors``, ``self_collisions``, ``forces_first``
 /// (the contact-force level above the non-motion level), ``armature=k`` (every joint a
 /// rotor inertia ``k * effort_limit`` kg m^2, in the simulator and the controller; 0 = none).
+///
+/// ``formulation``: ``"tangent"`` (default, the controller's tangent-space stack) or
+/// ``"gauss"``, the same stack solved every tick on the paper coordinates of Bouyarmane &
+/// Kheddar with the unit-quaternion chart (eq. 37: equation of motion (35) and chart
+/// constraint (30) as the first level), its torques played by rapier. ``compare_tangent``
+/// (with ``"gauss"``): every tick also solves the tangent stack on the same state and
+/// records the largest joint-torque and acceleration differences in ``records()["tau_gap"]``
+/// (N m) and ``["qdd_gap"]``.
 #[pyclass(name = "Episode", module = "contactgym._core", unsendable)]
 pub struct PyEpisode {
     pub(crate) ep: Episode,
@@ -104,7 +116,8 @@ pub struct PyEpisode {
 impl PyEpisode {
     #[new]
     #[pyo3(signature = (model, scene_path = None, control_dt = 2e-3, physics_dt = 1e-3, seed = None, substeps = 1,
-        failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false, armature = 0.0))]
+        failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false, armature = 0.0,
+        formulation = "tangent", compare_tangent = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &PyModel,
@@ -119,7 +132,10 @@ impl PyEpisode {
         self_collisions: bool,
         forces_first: bool,
         armature: f64,
+        formulation: &str,
+        compare_tangent: bool,
     ) -> PyResult<Self> {
+        let formulation = Formulation::from_name(formulation).map_err(sim_err)?;
         if !(armature.is_finite() && armature >= 0.0) {
             return Err(PyValueError::new_err(format!("armature must be finite and >= 0 (got {armature})")));
         }
@@ -136,6 +152,8 @@ impl PyEpisode {
             failed_ticks,
             record,
             record_vectors,
+            formulation,
+            compare_tangent,
         };
         let mut ep = Episode::new(model.model.clone(), &scene, params).map_err(sim_err)?;
         if let Some(s) = seed {
@@ -246,7 +264,7 @@ impl PyEpisode {
     /// ``EpisodeRecords``): ``time status tick_time_us physics_time_us iterations
     /// robustness qdd_err qdd_sim_norm qdd_pred_norm com zmp_pred zmp_sim zmp_valid
     /// contact_tick contact_id normal_force_pred normal_force_sim contact_names``
-    /// (and ``qdd_pred qdd_sim`` with ``record_vectors``).
+    /// (and ``qdd_pred qdd_sim`` with ``record_vectors``, ``tau_gap qdd_gap`` with ``compare_tangent``).
     fn records<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         records_dict(py, self.ep.records(), self.ep.model().nv)
     }
@@ -309,6 +327,11 @@ impl PyEpisode {
     #[getter]
     fn status_detail(&self) -> Option<String> {
         self.ep.status().detail()
+    }
+    /// ``"tangent"`` or ``"gauss"``.
+    #[getter]
+    fn formulation(&self) -> &'static str {
+        self.ep.params().formulation.name()
     }
     #[getter]
     fn control_dt(&self) -> f64 {

@@ -8,7 +8,9 @@
 //! # A tick
 //!
 //! 1. `(q_k, v_k)` from the world (Pinocchio's convention);
-//! 2. `controller.compute(q_k, v_k)` -> `tau`, predicted `qdd`, contact wrenches, ZMP;
+//! 2. `controller.compute(q_k, v_k)` -> `tau`, predicted `qdd`, contact wrenches, ZMP
+//!    (with [`Formulation::Gauss`], the same stack solved on the paper coordinates of
+//!    Bouyarmane & Kheddar, eq. (37), quaternion chart: [`GaussFormulation::tick`]);
 //! 3. `tau` (+ the optional torque bias) is checked finite, then applied for
 //!    `control_dt / physics_dt` physics steps (zero-order hold);
 //! 4. every touch that *started* between a robot link and a scene surface during
@@ -74,7 +76,9 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use contactgym_control::{ControlStatus, Controller, ControllerParams};
+use contactgym_control::gauss_formulation::GaussFormulation;
+use contactgym_control::{ControlOutput, ControlStatus, Controller, ControllerParams};
+use contactgym_dynamics::gauss::Chart;
 use contactgym_dynamics::{com, Data, Model};
 use nalgebra::{DVector, Vector3};
 
@@ -86,6 +90,38 @@ use crate::world::SimWorld;
 
 /// Builds the controller's stack for an episode start at `q` (called by `new` and every `reset`).
 pub type StackBuilder = Arc<dyn Fn(&Arc<Model>, &DVector<f64>, &ControllerParams) -> contactgym_control::Result<Controller> + Send + Sync>;
+
+/// How the controller's stack is solved every tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Formulation {
+    /// [`Controller::compute`]: tangent space, no allocation per tick.
+    #[default]
+    Tangent,
+    /// The same stack on the paper coordinates `x = (x0, theta0, qhat)` with the unit
+    /// quaternion chart: eq. (37) of Bouyarmane & Kheddar, the equation of motion (35)
+    /// and the chart constraint (30) as its first level ([`GaussFormulation`]). Its
+    /// torques are played. It allocates per tick and does not support `task_damping`.
+    Gauss,
+}
+
+impl Formulation {
+    /// `"tangent"` or `"gauss"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Formulation::Tangent => "tangent",
+            Formulation::Gauss => "gauss",
+        }
+    }
+
+    /// Parses `"tangent"` or `"gauss"`.
+    pub fn from_name(name: &str) -> Result<Formulation> {
+        match name {
+            "tangent" => Ok(Formulation::Tangent),
+            "gauss" => Ok(Formulation::Gauss),
+            other => Err(SimError::Params { field: "formulation", reason: format!("must be \"tangent\" or \"gauss\" (got {other:?})") }),
+        }
+    }
+}
 
 /// Parameters of an [`Episode`]. See the module docs for the defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,6 +142,13 @@ pub struct EpisodeParams {
     pub record: bool,
     /// Also record the full predicted and simulated `qdd` vectors (nv per tick).
     pub record_vectors: bool,
+    /// The formulation of the controller's stack (default tangent).
+    pub formulation: Formulation,
+    /// With [`Formulation::Gauss`] and `record`: every tick also solves the tangent
+    /// stack on the same state and records the largest torque and acceleration
+    /// differences ([`EpisodeRecords::tau_gap`], `qdd_gap`). Ignored with the tangent
+    /// formulation.
+    pub compare_tangent: bool,
 }
 
 impl Default for EpisodeParams {
@@ -118,6 +161,8 @@ impl Default for EpisodeParams {
             failed_ticks: 10,
             record: true,
             record_vectors: false,
+            formulation: Formulation::Tangent,
+            compare_tangent: false,
         }
     }
 }
@@ -138,6 +183,9 @@ impl EpisodeParams {
         }
         if self.failed_ticks == 0 {
             return bad("failed_ticks", "must be >= 1".into());
+        }
+        if self.formulation == Formulation::Gauss && self.controller.task_damping > 0.0 {
+            return bad("formulation", format!("\"gauss\" does not support task_damping (got {})", self.controller.task_damping));
         }
         Ok(n as usize)
     }
@@ -226,6 +274,12 @@ pub struct EpisodeRecords {
     pub normal_force_sim: Vec<f64>,
     /// Names of the contacts seen so far (indexed by `contact_id`).
     pub contact_names: Vec<String>,
+    /// Only with [`Formulation::Gauss`] and `compare_tangent`, one per tick: the largest
+    /// `|tau_gauss_j - tau_tangent_j|` over the joints (N m, before saturation), the
+    /// tangent stack solved on the same state and hierarchy; `qdd_gap` the same for the
+    /// accelerations (eq. (37)'s mapped to the tangent space, over the nv rows).
+    pub tau_gap: Vec<f64>,
+    pub qdd_gap: Vec<f64>,
 }
 
 impl EpisodeRecords {
@@ -263,6 +317,8 @@ impl EpisodeRecords {
         self.contact_id.reserve(m);
         self.normal_force_pred.reserve(m);
         self.normal_force_sim.reserve(m);
+        self.tau_gap.reserve(n);
+        self.qdd_gap.reserve(n);
     }
 
     /// Consistency over the ticks `range` (clamped to the records; see the module docs
@@ -388,6 +444,11 @@ pub struct Episode {
     substeps: usize,
     world: SimWorld,
     ctrl: Controller,
+    /// The eq. (37) solver with [`Formulation::Gauss`].
+    paper: Option<GaussFormulation>,
+    /// The tangent torques and accelerations of the comparison (`compare_tangent`).
+    tau_tangent: DVector<f64>,
+    qdd_tangent: DVector<f64>,
     builder: StackBuilder,
     status: EpisodeStatus,
     records: EpisodeRecords,
@@ -406,6 +467,36 @@ pub struct Episode {
     touched: Vec<usize>,
     contact_body: Vec<usize>,
     contact_fsim: Vec<f64>,
+}
+
+/// The eq. (37) solver (quaternion chart) for [`Formulation::Gauss`], else `None`.
+fn paper_formulation(model: &Arc<Model>, params: &EpisodeParams) -> Result<Option<GaussFormulation>> {
+    match params.formulation {
+        Formulation::Tangent => Ok(None),
+        Formulation::Gauss => {
+            GaussFormulation::new(model.clone(), Chart::Quaternion, params.controller.hqp.clone()).map(Some).map_err(controller_error)
+        }
+    }
+}
+
+/// The controller's tick at `(q, v)`: tangent without `paper`, else eq. (37), the
+/// tangent torques and accelerations on the same state written to `tangent` if given.
+fn control<'c>(
+    ctrl: &'c mut Controller,
+    paper: &mut Option<GaussFormulation>,
+    tangent: Option<(&mut DVector<f64>, &mut DVector<f64>)>,
+    q: &[f64],
+    v: &[f64],
+) -> contactgym_control::Result<&'c ControlOutput> {
+    match paper {
+        None => ctrl.compute(q, v),
+        Some(p) => p.tick(ctrl, q, v, tangent),
+    }
+}
+
+/// `max_i |a_i - b_i|`.
+fn max_gap(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+    a.iter().zip(b.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
 fn controller_error(e: contactgym_control::ControlError) -> SimError {
@@ -439,6 +530,7 @@ impl Episode {
         let mut world = SimWorld::new(model.clone(), scene, params.sim.clone())?;
         world.reset(q0.as_slice(), v0.as_slice())?;
         let ctrl = builder(&model, &q0, &params.controller).map_err(controller_error)?;
+        let paper = paper_formulation(&model, &params)?;
         let nv = model.nv;
         Ok(Episode {
             data: Data::new(&model),
@@ -453,6 +545,9 @@ impl Episode {
             substeps,
             world,
             ctrl,
+            paper,
+            tau_tangent: DVector::zeros(model.njoints()),
+            qdd_tangent: DVector::zeros(nv),
             builder,
             status: EpisodeStatus::Running,
             records: EpisodeRecords::default(),
@@ -580,6 +675,7 @@ impl Episode {
     fn restart(&mut self) -> Result<()> {
         self.q.copy_from(self.world.q());
         self.ctrl = (self.builder)(&self.model, &self.q, &self.params.controller).map_err(controller_error)?;
+        self.paper = paper_formulation(&self.model, &self.params)?;
         self.status = EpisodeStatus::Running;
         self.records.clear();
         self.ticks = 0;
@@ -613,7 +709,9 @@ impl Episode {
         let com_now = if record { com::com(&model, &mut self.data, self.q.as_slice()).unwrap_or_else(|_| Vector3::zeros()) } else { Vector3::zeros() };
 
         // 1-2. the controller.
-        let out = match self.ctrl.compute(self.q.as_slice(), self.v.as_slice()) {
+        let compare = record && self.params.compare_tangent;
+        let tangent = if compare { Some((&mut self.tau_tangent, &mut self.qdd_tangent)) } else { None };
+        let out = match control(&mut self.ctrl, &mut self.paper, tangent, self.q.as_slice(), self.v.as_slice()) {
             Ok(out) => out,
             Err(e) => {
                 self.status = EpisodeStatus::ControllerFailed { level: e.to_string() };
@@ -755,6 +853,10 @@ impl Episode {
                 r.contact_id.push(id as u16);
                 r.normal_force_pred.push(out.normal_forces[k].iter().sum());
                 r.normal_force_sim.push(self.contact_fsim.get(k).copied().unwrap_or(0.0) * inv);
+            }
+            if compare && self.paper.is_some() {
+                r.tau_gap.push(max_gap(&out.tau, &self.tau_tangent));
+                r.qdd_gap.push(max_gap(&out.ddq, &self.qdd_tangent));
             }
         }
 
