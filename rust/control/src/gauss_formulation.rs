@@ -220,7 +220,7 @@ impl GaussFormulation {
         let ddq = &t * &xdd + &tdot_xd;
         let gen_force = &self.data.mass_matrix * &xdd + &h - &jtg * &lambda;
         let tau = gen_force.rows(nb, model.njoints()).into_owned();
-        Ok(PaperTick { xddot: xdd, ddq, tau, lambda, slacks: sol.slacks.clone(), status: sol.status.clone(), iterations: sol.iterations })
+        Ok(PaperTick { xddot: xdd, ddq, tau, lambda, slacks: sol.slacks.clone(), status: sol.status, iterations: sol.iterations })
     }
 }
 
