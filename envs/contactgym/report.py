@@ -443,15 +443,16 @@ class _MultiContact:
                 self.ep.set_task_reference(f"{side}_raise", target=a + up * (above - a) + fwd * (goal - above))
 
     def sample(self) -> tuple:
-        """Time, CoM, the simulator's normal force on each foot and each hand, the sole heights."""
+        """Time, CoM, the simulator's normal force on each foot and each hand, the sole and
+        pad heights."""
         from contactgym.envs.base import HAND_LINKS
 
         q = self.ep.q
         forces = dict(self.ep.link_forces())
         feet = [forces.get(link, 0.0) for link in FOOT_LINKS]
         hands = [sum(forces.get(link, 0.0) for link in HAND_LINKS[s]) for s in ("left", "right")]
-        soles = [self.model.frame_placement(q, f"{s}_sole")[1][2] for s in "lr"]
-        return (self.ep.time, *self.model.com(q), *feet, *hands, *soles)
+        heights = [self.model.frame_placement(q, f"{s}_{f}")[1][2] for f in ("sole", "gripper_pad") for s in "lr"]
+        return (self.ep.time, *self.model.com(q), *feet, *hands, *heights)
 
 
 def run_multicontact(quick: bool = False) -> dict:
@@ -483,39 +484,52 @@ def run_multicontact(quick: bool = False) -> dict:
         data=np.array(rows), phases=phases, status=mc.ep.status, detail=mc.ep.status_detail,
         tau_gap=rec["tau_gap"], qdd_gap=rec["qdd_gap"], tick_us=rec["tick_time_us"], ctrl_status=rec["status"],
         weight=mc.model.mass * 9.81, wall_s=time.perf_counter() - wall,
-        soles={s: mc.sole[s][1] + np.array([MC_FOOT["offset"][0], 0.0, 0.0]) for s in mc.sole}, half=(0.11, 0.065),
+        soles={s: mc.sole[s][1] + np.array([MC_FOOT["offset"][0], 0.0, 0.0]) for s in mc.sole}, half=(0.11, 0.065), top=MC_TOP,
     )
 
 
 MC_AGREE_TAU = 1e-6  # N m: a tick's eq. 37 and tangent torques "agree" within this
 
 
+MC_ON_TOP = 0.01  # m: a pad within this of its support's top is on it
+MC_OFF = 0.03  # m: a lifted pad this far above its top is off it
+
+
 def multicontact_checks(res: dict) -> list:
-    """What each stance achieved, from the simulator's forces (``data`` columns: t, CoM
-    xyz, left/right foot, left/right hand normal force, left/right sole height):
+    """What each stance achieved, from the simulator (``data`` columns: t, CoM xyz,
+    left/right foot and left/right hand normal force, left/right sole and pad height):
     single support: the lifted foot's largest force, its sole height at the end, the
     stance foot's share of the weight, the CoM over the stance sole; a limb put down:
-    its force at the end; a stance on the hands: the controller's contacts, each hand's
-    force at the end and, with one hand, the other hand's largest force."""
+    its force at the end (and a hand's pad on its top); a stance on the hands, at its
+    end: the controller's contacts, each hand's force, whether the supporting pads are
+    on their tops and, with one hand, how high the free pad is above its top. Each
+    entry's ``ok`` says whether the stance was achieved."""
     d = res["data"]
     out = []
     for label, t0, t1, contacts in res["phases"]:
         rows = d[(d[:, 0] > t0 + 1e-9) & (d[:, 0] <= t1 + 1e-9)]
+        pads = rows[-1, 10:12] - res["top"]
         if label.startswith("single support"):
             k = 0 if label.endswith("left foot") else 1
             c, (hx, hy), s = rows[-1, 1:3], res["half"], res["soles"]["left" if k == 0 else "right"]
-            out.append(dict(label=label, lifted_force=float(rows[:, 5 - k].max()), lifted_height=float(rows[-1, 9 - k]),
-                            stance_share=float(rows[-1, 4 + k] / res["weight"]),
-                            com_inside=bool(abs(c[0] - s[0]) <= hx and abs(c[1] - s[1]) <= hy)))
+            e = dict(label=label, lifted_force=float(rows[:, 5 - k].max()), lifted_height=float(rows[-1, 9 - k]),
+                     stance_share=float(rows[-1, 4 + k] / res["weight"]),
+                     com_inside=bool(abs(c[0] - s[0]) <= hx and abs(c[1] - s[1]) <= hy))
+            e["ok"] = e["lifted_force"] == 0.0 and e["com_inside"]
         elif label.endswith(" down"):
-            col = {"left foot": 4, "right foot": 5, "left hand": 6, "right hand": 7}[label[: -len(" down")]]
-            out.append(dict(label=label, down_force=float(rows[-1, col])))
+            limb = label[: -len(" down")]
+            col = {"left foot": 4, "right foot": 5, "left hand": 6, "right hand": 7}[limb]
+            e = dict(label=label, down_force=float(rows[-1, col]))
+            e["ok"] = e["down_force"] >= 10.0 and (limb.endswith("foot") or abs(pads[col - 6]) <= MC_ON_TOP)
         elif label.startswith("feet + "):
-            c = dict(label=label, contacts=contacts, hand_forces=rows[-1, 6:8].tolist())
-            if "two" not in label:
-                free = rows[:, 6 if "right" in label else 7]
-                c["free_hand_force"], c["free_hand_peak"] = float(free[-1]), float(free.max())
-            out.append(c)
+            support = [i for i, s in enumerate(("left", "right")) if "two" in label or s in label]
+            e = dict(label=label, contacts=contacts, hand_forces=rows[-1, 6:8].tolist(), pads_above_top=pads.tolist())
+            e["ok"] = all(abs(pads[i]) <= MC_ON_TOP and rows[-1, 6 + i] > 0.0 for i in support)
+            if len(support) == 1:
+                e["ok"] = e["ok"] and pads[1 - support[0]] >= MC_OFF and rows[-1, 7 - support[0]] == 0.0
+        else:
+            continue
+        out.append(e)
     return out
 
 
@@ -536,7 +550,10 @@ def plot_multicontact(res: dict, out_dir: Path) -> list[str]:
     axes[1].set_ylabel("vertical force (N)")
     axes[2].plot(d[:, 0], 100 * d[:, 8], label="left sole")
     axes[2].plot(d[:, 0], 100 * d[:, 9], label="right sole")
-    axes[2].set_ylabel("sole height (cm)")
+    for k, side in ((10, "left"), (11, "right")):
+        axes[2].plot(d[:, 0], 100 * (d[:, k] - res["top"]), ls="--", label=f"{side} pad - support top")
+    axes[2].set_ylim(-5, 15)
+    axes[2].set_ylabel("height (cm)")
     axes[2].set_xlabel("time (s)")
     for i, (label, t0, t1, _) in enumerate(res["phases"]):
         for ax in axes:
@@ -574,12 +591,13 @@ def multicontact_lines(res: dict) -> list[str]:
             lines.append(f"| {c['label']} | {c['lifted_force']:.1f} N | {100 * c['lifted_height']:.1f} cm | "
                          f"{100 * c['stance_share']:.1f} % | {'yes' if c['com_inside'] else 'no'} |")
     checks = multicontact_checks(res)
-    lines += ["", "| stance on the hands (at the end) | controller contacts | left hand | right hand | free hand (largest in the phase) |",
-              "|---|---|---|---|---|"]
+    lines += ["", "| stance on the hands (at its end) | controller contacts | left hand | right hand | pads above their tops (l, r) | achieved |",
+              "|---|---|---|---|---|---|"]
     for c in checks:
         if "hand_forces" in c:
-            free = f"{c['free_hand_force']:.1f} N ({c['free_hand_peak']:.0f} N)" if "free_hand_force" in c else "-"
-            lines.append(f"| {c['label']} | {', '.join(c['contacts'])} | {c['hand_forces'][0]:.0f} N | {c['hand_forces'][1]:.0f} N | {free} |")
+            z = ", ".join(f"{100 * x:+.1f} cm" for x in c["pads_above_top"])
+            lines.append(f"| {c['label']} | {', '.join(c['contacts'])} | {c['hand_forces'][0]:.0f} N | {c['hand_forces'][1]:.0f} N | "
+                         f"{z} | {'yes' if c['ok'] else 'no'} |")
     lines += [
         "",
         "Put down again (normal force at the end of the phase): "
@@ -603,11 +621,14 @@ def multicontact_lines(res: dict) -> list[str]:
         f"on two supports {MC_TOP:.2f} m high ahead of the hands (the closest multi-contact stance with hands). The hands",
         "are first raised above the supports by a position task (a straight reach catches the fingers on the",
         "supports' edge), then put on them by reach options (contact at the touch); each hand is then lifted",
-        "5 cm (its contact removed) and put back by a reach.",
+        "5 cm (its contact removed, a pose task) and put back by a reach. The stance on the feet and both hands",
+        "holds; the one-hand stances do not, as the table shows: the lifted left pad does not rise clear of its",
+        "top and then slides off the support's front (not diagnosed further), which spoils the stances after it.",
         "",
-        "Not achieved: " + (", ".join(c["label"] for c in checks if c.get("down_force", 1e9) < 10.0) or "none")
-        + " (a put-down whose limb carries less than 10 N at the end of the phase; a hand's reach that does not",
-        "touch within the phase).",
+        "Not achieved: " + (", ".join(c["label"] for c in checks if not c["ok"]) or "none") + ". (A stance on the",
+        f"hands is achieved when each supporting pad is within {100 * MC_ON_TOP:.0f} cm of its top and carries force and a",
+        f"free pad is {100 * MC_OFF:.0f} cm above its top carrying none; a put-down when the limb carries 10 N or more, a",
+        "hand's pad on its top.)",
         "",
         "![multi-contact](d_multicontact.png)",
         "",
