@@ -6,7 +6,7 @@
 use contactgym_control::stacks::humanoid_standing;
 use contactgym_control::ControllerParams;
 use contactgym_sim::episode::EpisodeRecords;
-use contactgym_sim::{Consistency, Episode, EpisodeParams, Scene, SimError, SimParams, SurfaceShape};
+use contactgym_sim::{Consistency, Episode, EpisodeParams, Formulation, Scene, SimError, SimParams, SurfaceShape};
 use nalgebra::{DVector, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -77,6 +77,10 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
     d.set_item("normal_force_pred", PyArray1::from_slice(py, &r.normal_force_pred))?;
     d.set_item("normal_force_sim", PyArray1::from_slice(py, &r.normal_force_sim))?;
     d.set_item("contact_names", r.contact_names.clone())?;
+    if !r.tau_gap.is_empty() {
+        d.set_item("tau_gap", PyArray1::from_slice(py, &r.tau_gap))?;
+        d.set_item("qdd_gap", PyArray1::from_slice(py, &r.qdd_gap))?;
+    }
     Ok(d)
 }
 
@@ -98,6 +102,14 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
 /// ``robustness_every=k`` (the robustness criterion VI-C is computed on ticks whose count
 /// is a multiple of ``k`` and on the last tick of every ``step`` call, NaN on the others;
 /// 1 = every tick: its cone facets take milliseconds per tick while hands slide on a wall).
+///
+/// ``formulation``: ``"tangent"`` (default, the controller's tangent-space stack) or
+/// ``"gauss"``, the same stack solved every tick on the paper coordinates of Bouyarmane &
+/// Kheddar with the unit-quaternion chart (eq. 37: equation of motion (35) and chart
+/// constraint (30) as the first level), its torques played by rapier. ``compare_tangent``
+/// (with ``"gauss"``): every tick also solves the tangent stack on the same state and
+/// records the largest joint-torque and acceleration differences in ``records()["tau_gap"]``
+/// (N m) and ``["qdd_gap"]``.
 #[pyclass(name = "Episode", module = "contactgym._core", unsendable)]
 pub struct PyEpisode {
     pub(crate) ep: Episode,
@@ -108,7 +120,7 @@ impl PyEpisode {
     #[new]
     #[pyo3(signature = (model, scene_path = None, control_dt = 2e-3, physics_dt = 1e-3, seed = None, substeps = 1,
         failed_ticks = 10, record = true, record_vectors = false, self_collisions = true, forces_first = false, armature = 0.0,
-        robustness_every = 1))]
+        robustness_every = 1, formulation = "tangent", compare_tangent = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &PyModel,
@@ -124,7 +136,10 @@ impl PyEpisode {
         forces_first: bool,
         armature: f64,
         robustness_every: usize,
+        formulation: &str,
+        compare_tangent: bool,
     ) -> PyResult<Self> {
+        let formulation = Formulation::from_name(formulation).map_err(sim_err)?;
         if !(armature.is_finite() && armature >= 0.0) {
             return Err(PyValueError::new_err(format!("armature must be finite and >= 0 (got {armature})")));
         }
@@ -142,6 +157,8 @@ impl PyEpisode {
             record,
             record_vectors,
             robustness_every,
+            formulation,
+            compare_tangent,
         };
         let mut ep = Episode::new(model.model.clone(), &scene, params).map_err(sim_err)?;
         if let Some(s) = seed {
@@ -252,7 +269,7 @@ impl PyEpisode {
     /// ``EpisodeRecords``): ``time status tick_time_us physics_time_us iterations
     /// robustness qdd_err qdd_sim_norm qdd_pred_norm com zmp_pred zmp_sim zmp_valid
     /// contact_tick contact_id normal_force_pred normal_force_sim contact_names``
-    /// (and ``qdd_pred qdd_sim`` with ``record_vectors``).
+    /// (and ``qdd_pred qdd_sim`` with ``record_vectors``, ``tau_gap qdd_gap`` with ``compare_tangent``).
     fn records<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         records_dict(py, self.ep.records(), self.ep.model().nv)
     }
@@ -315,6 +332,11 @@ impl PyEpisode {
     #[getter]
     fn status_detail(&self) -> Option<String> {
         self.ep.status().detail()
+    }
+    /// ``"tangent"`` or ``"gauss"``.
+    #[getter]
+    fn formulation(&self) -> &'static str {
+        self.ep.params().formulation.name()
     }
     #[getter]
     fn control_dt(&self) -> f64 {
