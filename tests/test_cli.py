@@ -142,9 +142,9 @@ def test_report_runs_end_to_end(tmp_path):
     proc = cli("report", "--quick", "--out", str(tmp_path))
     assert "report written" in proc.stdout
     text = (tmp_path / "report.md").read_text()
-    for section in ("## A. Swing", "## B. Armchair", "## C. Reach the wall"):
+    for section in ("## A. Swing", "## B. Armchair", "## C. Reach the wall", "## D. Seed 000's multi-contact motions"):
         assert section in text
-    for fig in ("a_zmp.png", "a_tick_time.png", "b_armchair.png", "c_wall.png"):
+    for fig in ("a_zmp.png", "a_tick_time.png", "b_armchair.png", "c_wall.png", "d_multicontact.png"):
         assert (tmp_path / fig).stat().st_size > 10_000 and fig in text
     # Experiment C's qualitative result, which does reproduce: the CoM leaves the
     # feet's support in both runs; without the hands the robot falls, with both
