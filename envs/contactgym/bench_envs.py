@@ -6,9 +6,11 @@
   physics 1 ms) and at the environments' rates (10 ms / 5 ms); per control
   tick, with the real-time factor ``rtf``;
 * ``env.step``: one agent decision of each environment (``per_s`` = agent
-  steps per second on one core, ``rtf`` = simulated / wall time). WallReach is
-  played by the capture-point baseline (pushes, falls and hand contacts
-  included); Swing and Armchair by "wait".
+  steps per second on one core, ``rtf`` = simulated / wall time; ``size.policy``
+  names the policy). WallReach is played twice: by the capture-point baseline
+  (late reaches: falls and many active-set changes per tick, the controller's
+  worst case) and by reach-immediately (the catch the trained agent makes);
+  Swing and Armchair by "wait".
 """
 
 from __future__ import annotations
@@ -55,9 +57,14 @@ def bench_envs(seconds: float) -> list[dict]:
     from contactgym.envs import ENV_IDS
 
     out = []
+    runs = []
     for env_id in ENV_IDS:
+        if env_id.endswith("WallReach-v0"):
+            runs += [(env_id, "capture_point", _capture_point), (env_id, "reach_immediately", _reach_immediately)]
+        else:
+            runs.append((env_id, "wait", lambda obs, env, state: 0))
+    for env_id, policy_name, policy in runs:
         env = gym.make(env_id)
-        policy = _capture_point if env_id.endswith("WallReach-v0") else (lambda obs, env, state: 0)
         samples, seed = [], 0
         t_end = time.perf_counter() + seconds
         while time.perf_counter() < t_end or not samples:
@@ -74,7 +81,7 @@ def bench_envs(seconds: float) -> list[dict]:
         hz = env.unwrapped.decision_hz
         per_s = 1e6 / float(np.mean(samples))
         size = dict(decision_hz=hz, ticks_per_step=env.unwrapped.ticks_per_decision, obs=env.observation_space.shape[0],
-                    actions=int(env.action_space.n), episodes=seed)
+                    actions=int(env.action_space.n), episodes=seed, policy=policy_name)
         out.append(_stats("env.step", env_id, size, samples, per_s=per_s, rtf=per_s / hz))
         env.close()
     return out
@@ -83,6 +90,14 @@ def bench_envs(seconds: float) -> list[dict]:
 def _capture_point(obs, env, state) -> int:
     """The capture-point baseline (agents/baselines.py), inlined so the package does not import agents/."""
     if not state.get("done") and obs[9] < 0 and env.action_masks()[3]:
+        state["done"] = True
+        return 3
+    return 0
+
+
+def _reach_immediately(obs, env, state) -> int:
+    """The reach-immediately baseline: both hands at the first decision, then wait."""
+    if not state.get("done"):
         state["done"] = True
         return 3
     return 0
