@@ -2,8 +2,9 @@
 with the eq. 37 controller (``Episode(formulation="gauss")``, Bouyarmane & Kheddar,
 quaternion chart) the weight moves onto one foot, the other foot leaves the floor and
 the robot stays balanced in single support, on each foot in turn; then it stands on
-its feet and both hands (on two supports); along the run the eq. 37 torques agree
-with the tangent controller's on the same states."""
+its feet and both hands (on two supports), then on its feet and one hand, each hand
+lifted clear of its support and put back in turn; along the run the eq. 37 torques
+agree with the tangent controller's on the same states."""
 
 import numpy as np
 import pytest
@@ -34,7 +35,7 @@ def test_the_scripted_stances_are_achieved(run):
     feet = [c for c in downs if "foot" in c["label"]]
     assert len(feet) == 2 and all(c["down_force"] > 50.0 for c in feet), feet
     # The robot stays up (a fall drops the CoM by tens of cm): its height moves by less
-    # than 2 cm over the run (measured 1.5 cm, in the stances on the hands).
+    # than 2 cm over the run (measured 0.2 cm).
     z = run["data"][:, 3]
     assert np.ptp(z) < 0.02
 
@@ -46,7 +47,36 @@ def test_the_stance_on_the_feet_and_both_hands(run):
     assert min(both["hand_forces"]) > 20.0, both  # each hand carries part of the weight
     assert max(abs(z) for z in both["pads_above_top"]) <= report.MC_ON_TOP, both  # both pads on their tops
     assert both["ok"]
-    # (The one-hand stances after it are reported as not achieved and not asserted.)
+    again = by["feet + two hands again"]
+    assert again["contacts"] == both["contacts"] and again["ok"], again
+
+
+def _rows(run, label):
+    """The samples (every 20 ms) of the phase called ``label``."""
+    (t0, t1), d = [(t0, t1) for name, t0, t1, _ in run["phases"] if name == label][0], run["data"]
+    return d[(d[:, 0] > t0 + 1e-9) & (d[:, 0] <= t1 + 1e-9)]
+
+
+@pytest.mark.parametrize("free, support", [("left", "right"), ("right", "left")])
+def test_the_stances_on_the_feet_and_one_hand(run, free, support):
+    """A hand lifted (contact removed, pose task 5 cm up): its pad clear of its top
+    carrying nothing, the other pad on its top carrying weight, then put down again."""
+    by = {c["label"]: c for c in report.multicontact_checks(run)}
+    c = by[f"feet + {support} hand"]
+    f, s = ("left", "right").index(free), ("left", "right").index(support)
+    assert c["contacts"] == sorted(["l_foot", "r_foot", f"{support[0]}_hand"]), c
+    assert c["pads_above_top"][f] >= report.MC_OFF, c  # measured 4.7-5.0 cm
+    assert abs(c["pads_above_top"][s]) <= report.MC_ON_TOP, c  # measured 0.01 cm
+    assert c["ok"], c
+    # Over the whole hold, not only at its end: the free hand never touches, and the
+    # supporting hand carries weight (mean over the samples measured 118-122 N; the
+    # mean, as a single sample of a rapier contact's force chatters: on the full-length
+    # run a supporting hand reads 0 N on 8 % of them, its pad still on its top).
+    rows = _rows(run, f"feet + {support} hand")
+    assert np.all(rows[:, 6 + f] == 0.0)
+    assert rows[:, 6 + s].mean() > 50.0
+    down = by[f"{free} hand down"]
+    assert down["ok"] and down["down_force"] > 50.0, down  # measured 94-128 N
 
 
 def test_eq37_torques_agree_with_the_tangent_controller(run):

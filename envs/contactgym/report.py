@@ -488,13 +488,16 @@ MC_FOOT = dict(size=(0.22, 0.13), offset=[0.015, 0.0, 0.0], mu=0.7)  # the stand
 MC_LIFT = 0.05  # swing-foot height, m
 MC_SINK = 0.002  # how far below where it was lifted from a foot is lowered again, m
 MC_CHUNK = 10  # ticks between reference updates (20 ms)
-#: The hand stance: two supports (20 x 20 cm tops 0.72 m high, near edges 0.16 m ahead
-#: of the soles) under the two grippers' contact points, 6 cm onto each top.
-MC_TOP, MC_EDGE, MC_HAND_X, MC_HAND_Y, MC_APPROACH = 0.72, 0.16, 0.22, 0.25, 0.12
+#: The hand stance: two supports (20 x 20 cm tops 0.68 m high, near edges 0.16 m ahead
+#: of the soles) under the two grippers' contact points, 4 cm onto each top. (At 0.72 m,
+#: with the pad flat, the wrist pitch sits at its limit (1.047 rad): the pads land 1.5 cm
+#: from the near edge, the palm's rear overhanging it, and a lifted pad cannot rise.)
+MC_TOP, MC_EDGE, MC_HAND_X, MC_HAND_Y, MC_APPROACH = 0.68, 0.16, 0.20, 0.25, 0.12
 MC_SCENE = 'name = "multicontact"\n[floor]\nfriction = 0.8\n' + "".join(
     f"[[table]]\nx = {MC_EDGE + 0.1}\ny = {y}\nyaw = 0.0\nheight = {MC_TOP}\ndepth = 0.2\nwidth = 0.2\nthickness = 0.04\n"
     "friction = 0.7\n" for y in (0.3, -0.3)
 )
+MC_CHEST_PRIORITY = 25  # the chest-upright task's priority once the hands are raised (below theirs, 20)
 #: Pad orientation on a horizontal top (pad z down, into the top; pad x forward).
 MC_PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 
@@ -586,6 +589,7 @@ class _MultiContact:
             ep.remove_task(f"{action[1]} swing")
             ep.add_contact(contact, frame, size=MC_FOOT["size"], offset=MC_FOOT["offset"], mu=MC_FOOT["mu"])
         elif kind == "raise":
+            self._lower_chest()
             for side in ("left", "right"):
                 ep.add_task(f"{side}_raise", "pose", priority=20, kp=60.0, frame=f"{side[0]}_gripper_pad",
                             target=self.pad[side], mask=[True, True, True, False, False, False])
@@ -595,6 +599,16 @@ class _MultiContact:
                 ep.start_option("reach", frame=f"{side[0]}_gripper_pad", target=self._hand_point(side), rotation=MC_PAD_ON_TOP,
                                 approach=MC_APPROACH, priority=20, timeout=3.0, contact=f"{side[0]}_hand",
                                 size=(0.05, 0.05), mu=0.7)
+
+    def _lower_chest(self) -> None:
+        """Moves the standing stack's chest-upright task (priority 15) below the hands'
+        tasks (20): with the chest held upright above them, the reach cannot keep the pad
+        flat at the support's height (the wrist pitch is at its limit) and the pad lands
+        at the support's near edge; the lifted pad's task is not met either."""
+        R, p = self.model.frame_placement(self.ep.q, "chest")
+        self.ep.remove_task("chest")
+        self.ep.add_task("chest", "pose", priority=MC_CHEST_PRIORITY, kp=50.0, frame="chest", target=p, rotation=R,
+                         mask=[False, False, False, True, True, True])
 
     @staticmethod
     def _hand_point(side: str) -> np.ndarray:
@@ -800,9 +814,11 @@ def multicontact_lines(res: dict) -> list[str]:
         f"on two supports {MC_TOP:.2f} m high ahead of the hands (the closest multi-contact stance with hands). The hands",
         "are first raised above the supports by a position task (a straight reach catches the fingers on the",
         "supports' edge), then put on them by reach options (contact at the touch); each hand is then lifted",
-        "5 cm (its contact removed, a pose task) and put back by a reach. The stance on the feet and both hands",
-        "holds; the one-hand stances do not, as the table shows: a lifted pad does not rise clear of its top, or",
-        "it slides off the support and hangs below the top (not diagnosed further).",
+        "5 cm (its contact removed, a pose task) and put back by a reach. Once the hands are raised the chest's",
+        f"upright task goes below the hands' tasks (priority {MC_CHEST_PRIORITY}, under 20), so the torso may lean: held",
+        "upright above them, with the supports 0.72 m high, the wrist pitch sat at its limit with the pad flat,",
+        "the pads landed 1.5 cm from the supports' near edge (the palm's rear overhanging it) and a lifted pad",
+        "pressed on or slid off its top instead of rising.",
         "",
         "Not achieved: " + (", ".join(c["label"] for c in checks if not c["ok"]) or "none") + ". (A stance on the",
         f"hands is achieved when each supporting pad is within {100 * MC_ON_TOP:.0f} cm of its top and carries force and a",
