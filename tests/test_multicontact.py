@@ -65,18 +65,18 @@ def test_the_stances_on_the_feet_and_one_hand(run, free, support):
     c = by[f"feet + {support} hand"]
     f, s = ("left", "right").index(free), ("left", "right").index(support)
     assert c["contacts"] == sorted(["l_foot", "r_foot", f"{support[0]}_hand"]), c
-    assert c["pads_above_top"][f] >= report.MC_OFF, c  # measured 4.7-5.0 cm
+    assert c["pads_above_top"][f] >= report.MC_OFF, c  # measured 5.0 cm
     assert abs(c["pads_above_top"][s]) <= report.MC_ON_TOP, c  # measured 0.01 cm
     assert c["ok"], c
     # Over the whole hold, not only at its end: the free hand never touches, and the
-    # supporting hand carries weight (mean over the samples measured 118-122 N; the
+    # supporting hand carries weight (mean over the samples measured 118-132 N; the
     # mean, as a single sample of a rapier contact's force chatters: on the full-length
     # run a supporting hand reads 0 N on 8 % of them, its pad still on its top).
     rows = _rows(run, f"feet + {support} hand")
     assert np.all(rows[:, 6 + f] == 0.0)
     assert rows[:, 6 + s].mean() > 50.0
     down = by[f"{free} hand down"]
-    assert down["ok"] and down["down_force"] > 50.0, down  # measured 94-128 N
+    assert down["ok"] and down["down_force"] > 50.0, down  # measured 108-128 N
 
 
 def test_eq37_torques_agree_with_the_tangent_controller(run):

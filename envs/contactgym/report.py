@@ -595,9 +595,12 @@ class _MultiContact:
                             target=self.pad[side], mask=[True, True, True, False, False, False])
         elif kind == "reach":
             for side in action[1:]:
-                ep.remove_task(f"{side} hand swing" if f"{side} hand swing" in ep.task_names else f"{side}_raise")
+                # A lifted hand is put down through where it was lifted to, MC_LIFT above the
+                # top (MC_APPROACH above it, the wrist pitch at its limit, is not always reached).
+                lifted = f"{side} hand swing" in ep.task_names
+                ep.remove_task(f"{side} hand swing" if lifted else f"{side}_raise")
                 ep.start_option("reach", frame=f"{side[0]}_gripper_pad", target=self._hand_point(side), rotation=MC_PAD_ON_TOP,
-                                approach=MC_APPROACH, priority=20, timeout=3.0, contact=f"{side[0]}_hand",
+                                approach=MC_LIFT if lifted else MC_APPROACH, priority=20, timeout=3.0, contact=f"{side[0]}_hand",
                                 size=(0.05, 0.05), mu=0.7)
 
     def _lower_chest(self) -> None:
