@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import contactgym
-from contactgym import report
+from contactgym.report import multicontact as report
 from contactgym.paths import humanoid_urdf
 
 

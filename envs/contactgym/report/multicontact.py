@@ -1,0 +1,362 @@
+"""Seed 000's multi-contact motions (Bouyarmane & Kheddar, Figs. 2-4) with the
+eq. (37) controller."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from contactgym.envs.base import FOOT_LINKS
+from contactgym.report._common import _plt
+
+
+MC_FOOT = dict(size=(0.22, 0.13), offset=[0.015, 0.0, 0.0], mu=0.7)  # the standing stack's sole contact
+MC_LIFT = 0.05  # swing-foot height, m
+MC_SINK = 0.002  # how far below where it was lifted from a foot is lowered again, m
+MC_CHUNK = 10  # ticks between reference updates (20 ms)
+#: The hand stance: two supports (20 x 20 cm tops 0.68 m high, near edges 0.16 m ahead
+#: of the soles) under the two grippers' contact points, 4 cm onto each top. (At 0.72 m,
+#: with the pad flat, the wrist pitch sits at its limit (1.047 rad): the pads land 1.5 cm
+#: from the near edge, the palm's rear overhanging it, and a lifted pad cannot rise.)
+MC_TOP, MC_EDGE, MC_HAND_X, MC_HAND_Y, MC_APPROACH = 0.68, 0.16, 0.20, 0.25, 0.12
+MC_SCENE = 'name = "multicontact"\n[floor]\nfriction = 0.8\n' + "".join(
+    f"[[table]]\nx = {MC_EDGE + 0.1}\ny = {y}\nyaw = 0.0\nheight = {MC_TOP}\ndepth = 0.2\nwidth = 0.2\nthickness = 0.04\n"
+    "friction = 0.7\n" for y in (0.3, -0.3)
+)
+MC_CHEST_PRIORITY = 25  # the chest-upright task's priority once the hands are raised (below theirs, 20)
+#: Pad orientation on a horizontal top (pad z down, into the top; pad x forward).
+MC_PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+def _smooth(s: float) -> float:
+    """Smoothstep 3 s^2 - 2 s^3 on [0, 1]: zero velocity at both ends."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+#: The limbs the script lifts: (frame, contact name).
+MC_LIMBS = {
+    f"{side} {limb}": (f"{side[0]}_{frame}", f"{side[0]}_{limb}")
+    for side in ("left", "right")
+    for limb, frame in (("foot", "sole"), ("hand", "gripper_pad"))
+}
+
+
+def _mc_cycle(limb: str, stance: str, scale: float) -> list:
+    """One limb's cycle: take its contact off and lift it by MC_LIFT, hold (``stance``
+    carries the robot), then a foot is lowered and its contact put back, a hand reaches
+    its support again (through MC_APPROACH above it; its contact made at the touch)."""
+    side = limb.split()[0]
+    back = [(f"lower the {limb}", 0.8 * scale, ("lower", limb)), (f"{limb} down", 0.5 * scale, ("put_down", limb))]
+    if limb.endswith("hand"):
+        back = [(f"{limb} down", 1.5, ("reach", side))]
+    return [(f"lift the {limb}", 0.8 * scale, ("lift", limb)), (stance, 1.0 * scale, ("hold",))] + back
+
+
+def _mc_plan(quick: bool) -> list:
+    """The scripted stances, (label, duration s, action): double support, a
+    single-support cycle on each foot (the CoM moved over the stance foot first), the
+    CoM back to the centre; then both hands raised above two supports and put on them
+    (feet and two hands), and a cycle of each hand (feet and one hand)."""
+    k = 0.6 if quick else 1.0
+    plan = [("double support", 0.5, ("hold",))]
+    for side, other in (("right", "left"), ("left", "right")):
+        plan.append((f"CoM over the {other} foot", 1.5 * k, ("com_to", other)))
+        plan += _mc_cycle(f"{side} foot", f"single support on the {other} foot", k)
+    plan += [
+        ("CoM back to the centre", 1.0 * k, ("com_to", "centre")),
+        ("raise the hands above the supports", 3.0, ("raise",)),
+        ("hands above the supports", 0.5, ("hold",)),
+        ("both hands onto the supports", 1.5, ("reach", "left", "right")),
+        ("feet + two hands", 1.0 * k, ("hold",)),
+    ]
+    plan += _mc_cycle("left hand", "feet + right hand", k) + _mc_cycle("right hand", "feet + left hand", k)
+    plan.append(("feet + two hands again", 1.0 * k, ("hold",)))
+    return plan
+
+
+class _MultiContact:
+    """The scripted run of section D on an ``Episode`` with the eq. 37 controller."""
+
+    def __init__(self):
+        from contactgym import _core
+        from contactgym.paths import humanoid_urdf
+
+        self.model = _core.Model.from_urdf(str(humanoid_urdf()))
+        self.ep = _core.Episode(self.model, formulation="gauss", compare_tangent=True, armature=1e-3, self_collisions=False)
+        self.ep.reset(scene=MC_SCENE)
+        q = self.ep.q
+        self.pad = {s: self.model.frame_placement(q, f"{s[0]}_gripper_pad")[1] for s in ("left", "right")}
+        self.sole = {s: self.model.frame_placement(q, f"{s[0]}_sole") for s in ("left", "right")}
+        self.com0 = np.array(self.model.com(q))
+        self.com_from = self.com0.copy()
+        self.com_goal = self.com0.copy()
+        self.base: dict = {}  # limb -> its frame's placement when lifted
+
+    def _com_point(self, where: str) -> np.ndarray:
+        """The CoM target: the start, or above the centre of a sole contact."""
+        if where == "centre":
+            return self.com0.copy()
+        p = self.sole[where][1]
+        return np.array([p[0] + MC_FOOT["offset"][0], p[1], self.com0[2]])
+
+    def start(self, action: tuple) -> None:
+        """Edits the stack at the start of a phase."""
+        ep, kind = self.ep, action[0]
+        if kind == "com_to":
+            self.com_from, self.com_goal = self.com_goal, self._com_point(action[1])
+        elif kind == "lift":
+            frame, contact = MC_LIMBS[action[1]]
+            ep.remove_contact(contact)
+            self.base[action[1]] = R, p = self.model.frame_placement(ep.q, frame)
+            ep.add_task(f"{action[1]} swing", "pose", priority=20, kp=100.0, frame=frame, target=p, rotation=R)
+        elif kind == "put_down":
+            frame, contact = MC_LIMBS[action[1]]
+            ep.remove_task(f"{action[1]} swing")
+            ep.add_contact(contact, frame, size=MC_FOOT["size"], offset=MC_FOOT["offset"], mu=MC_FOOT["mu"])
+        elif kind == "raise":
+            self._lower_chest()
+            for side in ("left", "right"):
+                ep.add_task(f"{side}_raise", "pose", priority=20, kp=60.0, frame=f"{side[0]}_gripper_pad",
+                            target=self.pad[side], mask=[True, True, True, False, False, False])
+        elif kind == "reach":
+            for side in action[1:]:
+                # A lifted hand is put down through where it was lifted to, MC_LIFT above the
+                # top (MC_APPROACH above it, the wrist pitch at its limit, is not always reached).
+                lifted = f"{side} hand swing" in ep.task_names
+                ep.remove_task(f"{side} hand swing" if lifted else f"{side}_raise")
+                ep.start_option("reach", frame=f"{side[0]}_gripper_pad", target=self._hand_point(side), rotation=MC_PAD_ON_TOP,
+                                approach=MC_LIFT if lifted else MC_APPROACH, priority=20, timeout=3.0, contact=f"{side[0]}_hand",
+                                size=(0.05, 0.05), mu=0.7)
+
+    def _lower_chest(self) -> None:
+        """Moves the standing stack's chest-upright task (priority 15) below the hands'
+        tasks (20): with the chest held upright above them, the reach cannot keep the pad
+        flat at the support's height (the wrist pitch is at its limit) and the pad lands
+        at the support's near edge; the lifted pad's task is not met either."""
+        R, p = self.model.frame_placement(self.ep.q, "chest")
+        self.ep.remove_task("chest")
+        self.ep.add_task("chest", "pose", priority=MC_CHEST_PRIORITY, kp=50.0, frame="chest", target=p, rotation=R,
+                         mask=[False, False, False, True, True, True])
+
+    @staticmethod
+    def _hand_point(side: str) -> np.ndarray:
+        return np.array([MC_HAND_X, MC_HAND_Y if side == "left" else -MC_HAND_Y, MC_TOP])
+
+    def update(self, action: tuple, s: float) -> None:
+        """References at the phase's progress ``s`` in [0, 1]."""
+        kind = action[0]
+        if kind == "com_to":
+            self.ep.set_task_reference("com", target=self.com_from + _smooth(s) * (self.com_goal - self.com_from))
+        elif kind in ("lift", "lower"):
+            R, p = self.base[action[1]]
+            # Lowered to MC_SINK below where it was lifted from, so that it touches before
+            # its contact is put back (the pose task lags its reference).
+            h = MC_LIFT * _smooth(s) if kind == "lift" else MC_LIFT - (MC_LIFT + MC_SINK) * _smooth(s)
+            self.ep.set_task_reference(f"{action[1]} swing", target=p + np.array([0.0, 0.0, h]), rotation=R)
+        elif kind == "raise":
+            # Straight up to MC_APPROACH above the top, then forward over the contact point
+            # (a straight line would catch the fingers on the support's near edge).
+            up, fwd = _smooth(min(1.6 * s, 1.0)), _smooth(1.6 * s - 0.6)
+            for side in ("left", "right"):
+                a = self.pad[side]
+                above = np.array([a[0], a[1], MC_TOP + MC_APPROACH])
+                goal = self._hand_point(side) + np.array([0.0, 0.0, MC_APPROACH])
+                self.ep.set_task_reference(f"{side}_raise", target=a + up * (above - a) + fwd * (goal - above))
+
+    def sample(self) -> tuple:
+        """Time, CoM, the simulator's normal force on each foot and each hand, the sole and
+        pad heights."""
+        from contactgym.envs.base import HAND_LINKS
+
+        q = self.ep.q
+        forces = dict(self.ep.link_forces())
+        feet = [forces.get(link, 0.0) for link in FOOT_LINKS]
+        hands = [sum(forces.get(link, 0.0) for link in HAND_LINKS[s]) for s in ("left", "right")]
+        heights = [self.model.frame_placement(q, f"{s}_{f}")[1][2] for f in ("sole", "gripper_pad") for s in "lr"]
+        return (self.ep.time, *self.model.com(q), *feet, *hands, *heights)
+
+
+def run_multicontact(quick: bool = False) -> dict:
+    """Section D: the stances of :func:`_mc_plan` with the eq. 37 controller
+    (Bouyarmane & Kheddar, quaternion chart; ``Episode(formulation="gauss")``),
+    control 2 ms / physics 1 ms. Every MC_CHUNK ticks: time, CoM, the simulator's
+    normal force on each foot and hand, the sole heights (``data`` columns); the
+    phases with the controller's contacts at their end; per tick the
+    largest torque / acceleration difference to the tangent controller solved on
+    the same state, and the eq. 37 tick times."""
+    mc = _MultiContact()
+    rows, phases = [], []
+    wall = time.perf_counter()
+    for label, duration, action in _mc_plan(quick):
+        t0 = mc.ep.time
+        mc.start(action)
+        n = int(round(duration / mc.ep.control_dt))
+        for k in range(0, n, MC_CHUNK):
+            mc.update(action, (k + MC_CHUNK) / n)
+            mc.ep.step(min(MC_CHUNK, n - k))
+            rows.append(mc.sample())
+            if mc.ep.status != "running":
+                break
+        phases.append((label, t0, mc.ep.time, sorted(mc.ep.contact_names)))
+        if mc.ep.status != "running":
+            break
+    rec = mc.ep.records()
+    return dict(
+        data=np.array(rows), phases=phases, status=mc.ep.status, detail=mc.ep.status_detail,
+        tau_gap=rec["tau_gap"], qdd_gap=rec["qdd_gap"], tick_us=rec["tick_time_us"], ctrl_status=rec["status"],
+        weight=mc.model.mass * 9.81, wall_s=time.perf_counter() - wall,
+        soles={s: mc.sole[s][1] + np.array([MC_FOOT["offset"][0], 0.0, 0.0]) for s in mc.sole}, half=(0.11, 0.065), top=MC_TOP,
+    )
+
+
+MC_AGREE_TAU = 1e-6  # N m: a tick's eq. 37 and tangent torques "agree" within this
+
+
+MC_ON_TOP = 0.01  # m: a pad within this of its support's top is on it
+MC_OFF = 0.03  # m: a lifted pad this far above its top is off it
+
+
+def multicontact_checks(res: dict) -> list:
+    """What each stance achieved, from the simulator (``data`` columns: t, CoM xyz,
+    left/right foot and left/right hand normal force, left/right sole and pad height):
+    single support: the lifted foot's largest force, its sole height at the end, the
+    stance foot's share of the weight, the CoM over the stance sole; a limb put down:
+    its force at the end (and a hand's pad on its top); a stance on the hands, at its
+    end: the controller's contacts, each hand's force, whether the supporting pads are
+    on their tops and, with one hand, how high the free pad is above its top. Each
+    entry's ``ok`` says whether the stance was achieved."""
+    d = res["data"]
+    out = []
+    for label, t0, t1, contacts in res["phases"]:
+        rows = d[(d[:, 0] > t0 + 1e-9) & (d[:, 0] <= t1 + 1e-9)]
+        pads = rows[-1, 10:12] - res["top"]
+        if label.startswith("single support"):
+            k = 0 if label.endswith("left foot") else 1
+            c, (hx, hy), s = rows[-1, 1:3], res["half"], res["soles"]["left" if k == 0 else "right"]
+            e = dict(label=label, lifted_force=float(rows[:, 5 - k].max()), lifted_height=float(rows[-1, 9 - k]),
+                     stance_share=float(rows[-1, 4 + k] / res["weight"]),
+                     com_inside=bool(abs(c[0] - s[0]) <= hx and abs(c[1] - s[1]) <= hy))
+            e["ok"] = e["lifted_force"] == 0.0 and e["com_inside"]
+        elif label.endswith(" down"):
+            limb = label[: -len(" down")]
+            col = {"left foot": 4, "right foot": 5, "left hand": 6, "right hand": 7}[limb]
+            e = dict(label=label, down_force=float(rows[-1, col]))
+            e["ok"] = e["down_force"] >= 10.0 and (limb.endswith("foot") or abs(pads[col - 6]) <= MC_ON_TOP)
+        elif label.startswith("feet + "):
+            support = [i for i, s in enumerate(("left", "right")) if "two" in label or s in label]
+            e = dict(label=label, contacts=contacts, hand_forces=rows[-1, 6:8].tolist(), pads_above_top=pads.tolist())
+            e["ok"] = all(abs(pads[i]) <= MC_ON_TOP and rows[-1, 6 + i] > 0.0 for i in support)
+            if len(support) == 1:
+                e["ok"] = e["ok"] and pads[1 - support[0]] >= MC_OFF and rows[-1, 7 - support[0]] == 0.0
+        else:
+            continue
+        out.append(e)
+    return out
+
+
+def plot_multicontact(res: dict, out_dir: Path) -> list[str]:
+    plt = _plt()
+    d = res["data"]
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    axes[0].plot(d[:, 0], d[:, 1], label="CoM x")
+    axes[0].plot(d[:, 0], d[:, 2], label="CoM y")
+    for s, ls in (("left", "--"), ("right", ":")):
+        axes[0].axhline(res["soles"][s][1], color="k", ls=ls, lw=0.8, label=f"{s} sole centre y")
+    axes[0].set_ylabel("CoM (m)")
+    axes[1].plot(d[:, 0], d[:, 4], label="left foot")
+    axes[1].plot(d[:, 0], d[:, 5], label="right foot")
+    axes[1].plot(d[:, 0], d[:, 6], label="left hand")
+    axes[1].plot(d[:, 0], d[:, 7], label="right hand")
+    axes[1].axhline(res["weight"], color="k", lw=0.8, label="weight")
+    axes[1].set_ylabel("vertical force (N)")
+    axes[2].plot(d[:, 0], 100 * d[:, 8], label="left sole")
+    axes[2].plot(d[:, 0], 100 * d[:, 9], label="right sole")
+    for k, side in ((10, "left"), (11, "right")):
+        axes[2].plot(d[:, 0], 100 * (d[:, k] - res["top"]), ls="--", label=f"{side} pad - support top")
+    axes[2].set_ylim(-5, 15)
+    axes[2].set_ylabel("height (cm)")
+    axes[2].set_xlabel("time (s)")
+    for i, (label, t0, t1, _) in enumerate(res["phases"]):
+        for ax in axes:
+            if label.startswith(("lift", "lower", "single support")) or (label.startswith("feet + ") and "two" not in label):
+                ax.axvspan(t0, t1, color="0.9", lw=0)
+        axes[0].text(0.5 * (t0 + t1), axes[0].get_ylim()[1], str(i + 1), ha="center", va="top", fontsize=7)
+    for ax in axes:
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(out_dir / "d_multicontact.png", dpi=100)
+    plt.close(fig)
+    return ["d_multicontact.png"]
+
+
+def multicontact_lines(res: dict) -> list[str]:
+    """Section D of the report."""
+    tau, qdd, tick = res["tau_gap"], res["qdd_gap"], res["tick_us"]
+    lines = [
+        "## D. Seed 000's multi-contact motions (Bouyarmane & Kheddar, Figs. 2-4)",
+        "",
+        "The controller's stack solved every tick on the paper's coordinates (eq. 37, unit-quaternion",
+        "chart, equation of motion (35) and chart constraint (30) as the first level:",
+        '`Episode(formulation="gauss")`), its torques played by rapier (control 2 ms, physics 1 ms,',
+        f"armature 1e-3 x effort, no self-collisions as in the environments). Outcome: {res['status']}.",
+        "Phases (shaded in the figure: a foot or a hand lifted):",
+        "",
+        "| # | phase | from | to | controller contacts at the end |",
+        "|---|---|---|---|---|",
+    ]
+    lines += [f"| {i + 1} | {label} | {t0:.2f} s | {t1:.2f} s | {', '.join(c)} |" for i, (label, t0, t1, c) in enumerate(res["phases"])]
+    lines += ["", "| single support | lifted foot's largest normal force | lifted sole height | stance foot's share of the weight | CoM over the stance sole |",
+              "|---|---|---|---|---|"]
+    for c in multicontact_checks(res):
+        if "lifted_force" in c:
+            lines.append(f"| {c['label']} | {c['lifted_force']:.1f} N | {100 * c['lifted_height']:.1f} cm | "
+                         f"{100 * c['stance_share']:.1f} % | {'yes' if c['com_inside'] else 'no'} |")
+    checks = multicontact_checks(res)
+    lines += ["", "| stance on the hands (at its end) | controller contacts | left hand | right hand | pads above their tops (l, r) | achieved |",
+              "|---|---|---|---|---|---|"]
+    for c in checks:
+        if "hand_forces" in c:
+            z = ", ".join(f"{100 * x:+.1f} cm" for x in c["pads_above_top"])
+            lines.append(f"| {c['label']} | {', '.join(c['contacts'])} | {c['hand_forces'][0]:.0f} N | {c['hand_forces'][1]:.0f} N | "
+                         f"{z} | {'yes' if c['ok'] else 'no'} |")
+    lines += [
+        "",
+        "Put down again (normal force at the end of the phase): "
+        + ", ".join(f"{c['label'][: -len(' down')]} {c['down_force']:.0f} N" for c in checks if "down_force" in c) + ".",
+        "",
+        f"eq. 37 against the tangent controller on the same states (its stack solved again every tick): "
+        f"torques within {MC_AGREE_TAU:g} N m on {100 * np.mean(tau <= MC_AGREE_TAU):.1f} % of {len(tau)} ticks "
+        f"(median {np.median(tau):.1e} N m), largest difference {tau.max():.1f} N m; accelerations: median "
+        f"{np.median(qdd):.1e}, within 1e-6 on {100 * np.mean(qdd <= 1e-6):.2f} % of the ticks, largest {qdd.max():.1e}. "
+        "The large torque differences come in bursts on the ticks where",
+        "the native active-set solver changes many active constraints (100-200 changes in one solve): the two solvers",
+        "(one per formulation, each warm-started on its own history) then return different contact forces.",
+        "",
+        f"eq. 37 controller tick: median {np.median(tick) / 1000:.3f} ms, p99 {np.percentile(tick, 99) / 1000:.2f} ms "
+        "(the paper: about 7 ms per 1 ms step on a 3 GHz Pentium IV; ours allocates its matrices every tick;",
+        "its p99 comes from the ticks with many active-set changes).",
+        "",
+        "The hands: the paper's handstand is not attempted (getting onto the hands takes a kick-up these",
+        "scripted tasks do not do; whether this humanoid's limits, 30 N m wrists and 80 N m elbows for 58 kg,",
+        "would hold one was not checked). The stances on the hands are taken with the feet down, the grippers",
+        f"on two supports {MC_TOP:.2f} m high ahead of the hands (the closest multi-contact stance with hands). The hands",
+        "are first raised above the supports by a position task (a straight reach catches the fingers on the",
+        "supports' edge), then put on them by reach options (contact at the touch); each hand is then lifted",
+        "5 cm (its contact removed, a pose task) and put back by a reach. Once the hands are raised the chest's",
+        f"upright task goes below the hands' tasks (priority {MC_CHEST_PRIORITY}, under 20), so the torso may lean: held",
+        "upright above them, with the supports 0.72 m high, the wrist pitch sat at its limit with the pad flat,",
+        "the pads landed 1.5 cm from the supports' near edge (the palm's rear overhanging it) and a lifted pad",
+        "pressed on or slid off its top instead of rising.",
+        "",
+        "Not achieved: " + (", ".join(c["label"] for c in checks if not c["ok"]) or "none") + ". (A stance on the",
+        f"hands is achieved when each supporting pad is within {100 * MC_ON_TOP:.0f} cm of its top and carries force and a",
+        f"free pad is {100 * MC_OFF:.0f} cm above its top carrying none; a put-down when the limb carries 10 N or more, a",
+        "hand's pad on its top.)",
+        "",
+        "![multi-contact](d_multicontact.png)",
+        "",
+    ]
+    return lines
