@@ -80,7 +80,12 @@ impl GaussFormulation {
         let paper_us = start.elapsed();
         if let Some((tau, ddq)) = tangent {
             let sol = self.reference.solve(&ctrl.hierarchy)?;
+            // Only its torques and accelerations are kept: the robustness criterion
+            // (milliseconds with four contacts) is left to the tick's own extraction.
+            let robustness = ctrl.robustness_on();
+            ctrl.set_robustness(false);
             ctrl.extract(&sol.x, &sol.slacks, sol.iterations, &sol.status);
+            ctrl.set_robustness(robustness);
             tau.copy_from(&ctrl.output.tau);
             ddq.copy_from(&ctrl.output.ddq);
         }
