@@ -13,6 +13,8 @@ HYPERPARAMS = HERE / "hyperparams"
 #: EVAL_CALLBACK_SEED, held-out evaluation at HELD_OUT_SEED (never seen in training).
 EVAL_CALLBACK_SEED = 50_000
 HELD_OUT_SEED = 1_000_000
+#: The observation statistics of a run trained with ``normalize`` (next to ``model.zip``).
+NORMALIZATION_FILE = "vecnormalize.pkl"
 
 
 def algorithms() -> dict:

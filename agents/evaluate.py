@@ -22,7 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from common import ALGOS, HELD_OUT_SEED, algorithms  # noqa: E402
+from common import ALGOS, HELD_OUT_SEED, NORMALIZATION_FILE, algorithms  # noqa: E402
 
 import baselines  # noqa: E402
 
@@ -38,19 +38,40 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     return (max(0.0, c - h), min(1.0, c + h))
 
 
+def normalization_of(model: Path) -> Path | None:
+    """The ``VecNormalize`` statistics a model was trained with, if any: those of
+    its checkpoint (``<algo>_vecnormalize_<N>_steps.pkl`` beside ``<algo>_<N>_steps.zip``),
+    else ``vecnormalize.pkl`` beside the model or one directory up (``best/``)."""
+    model = Path(model).resolve()
+    head, sep, tail = model.stem.rpartition("_")
+    prefix, _, steps = head.rpartition("_")
+    candidates = [model.parent / f"{prefix}_vecnormalize_{steps}_steps.pkl"] if sep and tail == "steps" and steps.isdigit() else []
+    candidates += [model.parent / NORMALIZATION_FILE, model.parent.parent / NORMALIZATION_FILE]
+    return next((c for c in candidates if c.is_file()), None)
+
+
 class ModelPolicy:
-    """A saved SB3 model as a policy ``(obs, env) -> action`` (deterministic)."""
+    """A saved SB3 model as a policy ``(obs, env) -> action`` (deterministic). A
+    model trained with ``normalize`` sees its observations normalised with the
+    saved training statistics (:func:`normalization_of`)."""
 
     def __init__(self, path: Path, algo: str):
+        import pickle
+
         self.model = algorithms()[algo].load(str(path), device="cpu")
         self.masked = algo == "maskable_ppo"
         self.name = algo
+        stats = normalization_of(path)
+        # A VecNormalize pickles without its environments; normalize_obs needs only its statistics.
+        self.normalization = pickle.loads(stats.read_bytes()) if stats else None
 
     def reset(self) -> None:
         pass
 
     def __call__(self, obs, env) -> int:
         kw = {"action_masks": env.action_masks()} if self.masked else {}
+        if self.normalization is not None:
+            obs = self.normalization.normalize_obs(obs)
         action, _ = self.model.predict(obs, deterministic=True, **kw)
         return int(action)
 

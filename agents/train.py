@@ -8,6 +8,9 @@ environment id); ``--timesteps`` and ``--n-envs`` override theirs. A run writes,
 under ``<runs-dir>/<name>/``:
 
 * ``model.zip`` (the final model) and ``best/best_model.zip`` (best evaluation);
+* ``vecnormalize.pkl``, with ``normalize`` in the hyperparameters: the running
+  observation statistics of SB3's ``VecNormalize`` that the model's inputs were
+  normalised with (``evaluate.py`` and ``contactgym demo`` apply them);
 * ``checkpoints/`` (every ``--checkpoint-freq`` steps);
 * ``tb/`` TensorBoard logs (``tensorboard --logdir runs``);
 * ``config.json``: algorithm, environment, hyperparameters, seed, wall time,
@@ -27,7 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from common import ALGOS, EVAL_CALLBACK_SEED, algorithms, load_hyperparams  # noqa: E402
+from common import ALGOS, EVAL_CALLBACK_SEED, NORMALIZATION_FILE, algorithms, load_hyperparams  # noqa: E402
 
 
 def make_env_fn(env_id: str, env_kwargs: dict | None = None):
@@ -73,26 +76,41 @@ def train(
     """Trains and saves; returns the run directory."""
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
 
+    from policies import POLICIES
+
     hp = load_hyperparams(algo, env_id, hyperparams_file)
     n_envs = int(n_envs or hp.pop("n_envs", 1))
     hp.pop("n_envs", None)
     timesteps = int(timesteps or hp.pop("n_timesteps"))
     hp.pop("n_timesteps", None)
     policy = hp.pop("policy", "MlpPolicy")
+    policy_cls = POLICIES.get(policy, policy)  # our classes by name, else SB3's ("MlpPolicy", ...)
     name = name or f"{algo}_{env_id.split('/')[-1]}_{time.strftime('%Y%m%d-%H%M%S')}"
     run = Path(runs_dir) / name
     run.mkdir(parents=True, exist_ok=True)
 
+    # rl-zoo's `normalize`: true, or VecNormalize's keyword arguments.
+    normalize = hp.pop("normalize", False)
     venv = make_vec(env_id, n_envs, seed, vec)
     eval_env = make_vec(env_id, 1, EVAL_CALLBACK_SEED + seed, vec)
+    if normalize:
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        norm = dict(normalize) if isinstance(normalize, dict) else {}
+        venv = VecNormalize(venv, gamma=hp.get("gamma", 0.99), **norm)
+        # The evaluation callback copies the training statistics into it before each evaluation.
+        eval_env = VecNormalize(eval_env, training=False, norm_obs=norm.get("norm_obs", True), norm_reward=False)
     cls = algorithms()[algo]
-    model = cls(policy, venv, seed=seed, verbose=verbose, tensorboard_log=str(run / "tb"), device="cpu", **hp)
+    model = cls(policy_cls, venv, seed=seed, verbose=verbose, tensorboard_log=str(run / "tb"), device="cpu", **hp)
     if algo == "maskable_ppo":
         from sb3_contrib.common.maskable.callbacks import MaskableEvalCallback as Eval
     else:
         Eval = EvalCallback
     callbacks = [
-        CheckpointCallback(save_freq=max(1, checkpoint_freq // n_envs), save_path=str(run / "checkpoints"), name_prefix=algo),
+        CheckpointCallback(
+            save_freq=max(1, checkpoint_freq // n_envs), save_path=str(run / "checkpoints"), name_prefix=algo,
+            save_vecnormalize=bool(normalize),
+        ),
         Eval(
             eval_env,
             best_model_save_path=str(run / "best"),
@@ -106,11 +124,13 @@ def train(
     model.learn(total_timesteps=timesteps, callback=callbacks, progress_bar=progress, tb_log_name=algo)
     wall = time.perf_counter() - t0
     model.save(run / "model.zip")
+    if normalize:
+        venv.save(str(run / NORMALIZATION_FILE))
     venv.close()
     eval_env.close()
     config = dict(
         algo=algo, env_id=env_id, timesteps=timesteps, n_envs=n_envs, vec=vec, seed=seed, policy=policy,
-        hyperparams=hp, wall_time_s=wall, steps_per_s=timesteps / wall,
+        hyperparams=hp, normalize=normalize, wall_time_s=wall, steps_per_s=timesteps / wall,
     )
     (run / "config.json").write_text(json.dumps(config, indent=2))
     latest = Path(runs_dir) / "latest"

@@ -97,3 +97,77 @@ def test_baselines():
     assert ri(obs, Env()) == baselines.REACH_BOTH and ri(obs, Env()) == baselines.WAIT
     with pytest.raises(ValueError):
         baselines.make_baseline("nope")
+
+
+def _probs(model, obs):
+    return model.policy.get_distribution(model.policy.obs_to_tensor(obs)[0]).distribution.probs.detach().numpy()[0]
+
+
+def test_prior_policy_starts_from_its_logits(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    import contactgym  # noqa: F401  (registers the ids)
+    from policies import PriorMlpPolicy
+
+    env = gym.make("contactgym/WallReach-v0")
+    prior = [3.0, 0.0, 0.0, 0.0, 0.0]
+    expected = np.exp(prior) / np.sum(np.exp(prior))  # wait 0.834, each other action 0.041
+    model = PPO(PriorMlpPolicy, env, policy_kwargs={"action_prior": prior}, seed=0, device="cpu", n_steps=32, batch_size=32)
+    uniform = PPO("MlpPolicy", env, seed=0, device="cpu", n_steps=32, batch_size=32)
+    for seed in (1, 2, 3):
+        obs, _ = env.reset(seed=seed)
+        assert np.allclose(_probs(model, obs), expected, atol=0.02)
+        assert np.allclose(_probs(uniform, obs), 0.2, atol=0.02)
+    # Saved and loaded, the policy keeps its class, its prior and its probabilities.
+    model.save(tmp_path / "m.zip")
+    loaded = PPO.load(tmp_path / "m.zip", device="cpu")
+    assert isinstance(loaded.policy, PriorMlpPolicy) and loaded.policy.action_prior == prior
+    assert np.allclose(_probs(loaded, obs), _probs(model, obs), atol=1e-7)
+    for bad in ([1.0, 2.0], [float("nan")] * 5):
+        with pytest.raises(ValueError, match="action_prior"):
+            PPO(PriorMlpPolicy, env, policy_kwargs={"action_prior": bad}, device="cpu")
+
+
+def test_train_resolves_the_prior_policy_by_name(tmp_path):
+    from stable_baselines3 import PPO
+
+    from policies import PriorMlpPolicy
+
+    hp = tmp_path / "hp.yml"
+    hp.write_text(SMALL["ppo"].replace("policy: MlpPolicy", "policy: PriorMlpPolicy\n  policy_kwargs: {action_prior: [2.0, 0, 0, 0, 0]}"))
+    run = train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="prior", eval_freq=10**6, progress=False, hyperparams_file=hp)
+    model = PPO.load(run / "model.zip", device="cpu")
+    assert isinstance(model.policy, PriorMlpPolicy) and model.policy.action_prior == [2.0, 0.0, 0.0, 0.0, 0.0]
+
+
+def test_normalized_training_saves_and_applies_its_statistics(tmp_path):
+    """With ``normalize`` the run keeps VecNormalize's observation statistics (run
+    directory and checkpoints), and ``evaluate.ModelPolicy`` feeds the model the
+    observations normalised with them."""
+    import gymnasium as gym
+
+    hp = tmp_path / "hp.yml"
+    hp.write_text(SMALL["ppo"] + "  normalize: {norm_obs: true, norm_reward: false}\n")
+    run = train.train(
+        "ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="norm", eval_freq=10**6,
+        checkpoint_freq=32, progress=False, hyperparams_file=hp,
+    )
+    stats = run / "vecnormalize.pkl"
+    assert stats.is_file() and json.loads((run / "config.json").read_text())["normalize"]["norm_obs"] is True
+    checkpoint = run / "checkpoints" / "ppo_64_steps.zip"
+    assert evaluate.normalization_of(checkpoint) == run / "checkpoints" / "ppo_vecnormalize_64_steps.pkl"
+    assert evaluate.normalization_of(run / "model.zip") == stats
+    policy = evaluate.ModelPolicy(run / "model.zip", "ppo")
+    env = gym.make("contactgym/WallReach-v0")
+    obs, _ = env.reset(seed=4)
+    normalized = policy.normalization.normalize_obs(obs)
+    # 64 steps of statistics: the normalised observation is not the raw one.
+    assert normalized.shape == obs.shape and not np.allclose(normalized, obs, atol=1e-3)
+    expected, _ = policy.model.predict(normalized, deterministic=True)
+    assert policy(obs, env.unwrapped) == int(expected)
+    # A model trained without normalization has none.
+    hp.write_text(SMALL["ppo"])
+    plain = train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="plain", eval_freq=10**6, progress=False, hyperparams_file=hp)
+    assert evaluate.normalization_of(plain / "model.zip") is None
+    assert evaluate.ModelPolicy(plain / "model.zip", "ppo").normalization is None

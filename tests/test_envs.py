@@ -78,6 +78,22 @@ def test_reset_options_fix_the_episode():
     assert np.hypot(*wall["position"][:2]) == pytest.approx(1.05, abs=1e-9)
 
 
+def test_wall_reach_first_decision_senses_the_push():
+    """The first observation comes ``reaction_delay`` (50 ms) into the push: its CoM
+    velocity grows with the push's force, and the episode clock has started."""
+    env = gym.make("contactgym/WallReach-v0")
+    assert env.unwrapped.reaction_delay == pytest.approx(0.05)
+    vx = []
+    for force in (130.0, 200.0, 250.0):
+        obs, _ = env.reset(seed=3, options={"push_force": force, "wall_distance": 1.0})
+        assert env.unwrapped.time == pytest.approx(0.05, abs=1e-9)
+        assert obs[32] == pytest.approx(0.05 / env.unwrapped.time_limit, abs=1e-6)
+        vx.append(float(obs[3]))
+    # About 0.07, 0.12 and 0.14 m/s (measured): forward, increasing with the force.
+    assert 0.05 < vx[0] < vx[1] < vx[2] < 0.2, vx
+    assert vx[1] - vx[0] > 0.03 and vx[2] - vx[1] > 0.015, vx
+
+
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_make_vec(mode):
     envs = gym.make_vec("contactgym/WallReach-v0", num_envs=2, vectorization_mode=mode)

@@ -2,8 +2,12 @@
 # n_timesteps is the default budget of `agents/train.py` (override with --timesteps).
 contactgym/WallReach-v0:
   n_envs: 2
-  n_timesteps: 16000     # ~13 min at ~21 agent steps/s (2 envs) on the 2-core machine
-  policy: MlpPolicy
+  n_timesteps: 30000     # ~12 min at ~41 agent steps/s (2 envs) on the 2-core machine
+  policy: PriorMlpPolicy # agents/policies.py: MlpPolicy starting from action_prior
+  # Observations normalised by running statistics (agents/train.py): raw, the
+  # entries that decide (CoM velocity ~0.1 m/s, hand-to-wall ~1 m) vary by a few
+  # hundredths between episodes and the policy does not see them.
+  normalize: {norm_obs: true, norm_reward: false}
   n_steps: 256           # per env: 512 transitions per update
   batch_size: 64
   n_epochs: 10
@@ -12,7 +16,11 @@ contactgym/WallReach-v0:
   learning_rate: 0.001
   ent_coef: 0.0
   clip_range: 0.2
-  policy_kwargs: {net_arch: [64, 64]}
+  # Initial logits (agents/policies.py) of wait, reach left, right, both, release:
+  # per decision wait 0.79, reach with both hands 0.18, with one 0.015 each,
+  # release 0.002. From a uniform start PPO never saw an all-wait episode or a
+  # held catch (three actions of five reach, one releases).
+  policy_kwargs: {net_arch: [64, 64], action_prior: [3.0, -1.0, -1.0, 1.5, -3.0]}
 
 contactgym/Swing-v0:
   n_envs: 2

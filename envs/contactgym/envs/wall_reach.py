@@ -40,12 +40,17 @@ class WallReachEnv(ContactEnv):
     ``hand_height``, through a point 5 cm off the wall; the contact (5 x 5 cm,
     mu 0.7) is made when the simulator detects the touch. The first reach
     removes the CoM and chest tasks (the paper's experiment C does not control
-    the CoM): from then on the robot leans on the wall or falls. A reach takes
-    about 0.5 s to the wall, so it must start as the push begins (a reach 0.1 s
-    later fails about a third of the time); walls beyond about 1.27 m are out of
-    reach, and reaching for them is a fall, while pushes below about 195 N are
-    absorbed on the feet. An agent that reaches at once for the walls within reach
-    and waits otherwise fails only when a strong push meets a far wall.
+    the CoM): from then on the robot leans on the wall or falls.
+
+    The first decision comes ``reaction_delay`` (50 ms) into the push, when the
+    CoM velocity already tells how strong it is (about 0.07 m/s after 120 N,
+    0.15 m/s after 260 N); the push itself is not observed. A reach takes about
+    0.5 s to the wall, so it must start at that first decision. Pushes below
+    about 200 N are absorbed on the feet. After a stronger one the hands catch a
+    wall up to about 1.3 m away (a few catches miss: the head hits first); after a
+    weak one, reaching for a wall beyond about 1.3 m is a fall. On the 100
+    held-out seeds of ``agents/evaluate.py``: reaching at once after the strong
+    pushes only succeeds 94 times, reaching at once always 91, never reaching 56.
 
     **Observation**: see :class:`contactgym.envs.base.ContactEnv` (33 entries);
     the hand targets are the wall points above, set from the start of the
@@ -76,6 +81,9 @@ class WallReachEnv(ContactEnv):
         "wall_yaw": (-5.0, 5.0),
     }
     push_duration = 0.2
+    #: Time from the push's onset to the first decision, s: the agent decides on a
+    #: push it has sensed (a decision before the push could only guess its strength).
+    reaction_delay = 0.05
     hand_height = 1.15
     #: Reach gain: a constant kp = 300 (``(l0, linf, beta) = (300, 300, 0)`` in (49)).
     #: The paper's adaptive gain (450, 15, 100) is 15 far from the target, too slow
@@ -116,6 +124,8 @@ class WallReachEnv(ContactEnv):
         for h in HANDS:
             self._hands[h]["target"] = self._hand_target(h)[0]
         self._episode.push("chest", [self.params["push_force"], 0.0, 0.0], duration=self.push_duration)
+        # The first decision comes `reaction_delay` into the push (see the class docs).
+        self._run(int(round(self.reaction_delay / self._episode.control_dt)))
         self._calm = 0.0
         self._contacts_made = 0
         f = self._features()
