@@ -114,6 +114,10 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
         "",
         "## C. Reach the wall (Figs. 16-18)",
         "",
+        "A 220 N push at the chest for 0.2 s, the wall 1 m ahead (`WallReach-v0`). With the hands, both",
+        "reach at the environment's first decision, 50 ms into the push; the CoM and chest tasks are then",
+        "dropped, as in the paper.",
+        "",
         "| run | CoM leaves the feet's support | balance restored | hand touches | fall |",
         "|---|---|---|---|---|",
     ]
