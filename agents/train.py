@@ -85,19 +85,26 @@ def train(
     hp.pop("n_timesteps", None)
     policy = hp.pop("policy", "MlpPolicy")
     policy_cls = POLICIES.get(policy, policy)  # our classes by name, else SB3's ("MlpPolicy", ...)
+    # rl-zoo's `normalize`: true, or VecNormalize's keyword arguments.
+    normalize = hp.pop("normalize", False)
+    if not (isinstance(normalize, bool) or isinstance(normalize, dict)):
+        raise ValueError(f"normalize must be true, false or a mapping of VecNormalize arguments (got {normalize!r})")
     name = name or f"{algo}_{env_id.split('/')[-1]}_{time.strftime('%Y%m%d-%H%M%S')}"
     run = Path(runs_dir) / name
     run.mkdir(parents=True, exist_ok=True)
 
-    # rl-zoo's `normalize`: true, or VecNormalize's keyword arguments.
-    normalize = hp.pop("normalize", False)
     venv = make_vec(env_id, n_envs, seed, vec)
     eval_env = make_vec(env_id, 1, EVAL_CALLBACK_SEED + seed, vec)
     if normalize:
         from stable_baselines3.common.vec_env import VecNormalize
 
-        norm = dict(normalize) if isinstance(normalize, dict) else {}
-        venv = VecNormalize(venv, gamma=hp.get("gamma", 0.99), **norm)
+        norm = {"gamma": hp.get("gamma", 0.99), **(normalize if isinstance(normalize, dict) else {})}
+        try:
+            venv = VecNormalize(venv, **norm)
+        except TypeError as e:
+            venv.close()
+            eval_env.close()
+            raise ValueError(f"normalize: {e}") from None
         # The evaluation callback copies the training statistics into it before each evaluation.
         eval_env = VecNormalize(eval_env, training=False, norm_obs=norm.get("norm_obs", True), norm_reward=False)
     cls = algorithms()[algo]

@@ -171,3 +171,11 @@ def test_normalized_training_saves_and_applies_its_statistics(tmp_path):
     plain = train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="plain", eval_freq=10**6, progress=False, hyperparams_file=hp)
     assert evaluate.normalization_of(plain / "model.zip") is None
     assert evaluate.ModelPolicy(plain / "model.zip", "ppo").normalization is None
+
+
+def test_bad_normalize_setting_is_a_clear_error(tmp_path):
+    hp = tmp_path / "hp.yml"
+    for bad, match in (("'yes'", "normalize must be"), ("{no_such_argument: 1}", "normalize: ")):
+        hp.write_text(SMALL["ppo"] + f"  normalize: {bad}\n")
+        with pytest.raises(ValueError, match=match):
+            train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="bad", eval_freq=10**6, progress=False, hyperparams_file=hp)
