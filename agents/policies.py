@@ -4,9 +4,10 @@
 from given logits instead of uniform. SB3 initialises the action head with
 orthogonal weights of gain 0.01 and a zero bias, so the first policy is
 uniform over the actions. In WallReach-v0 that policy reaches within a step or
-two in every episode (three of the five actions reach) and releases the hands
-as often as it keeps them on the wall, so it hardly ever sees an episode in
-which waiting throughout pays, or a catch that is held. A prior (the bias of
+two in every episode (three of the five actions reach) and releases a catch
+with probability 0.2 per decision (nine catches in ten within a second), so it
+hardly ever sees an episode in which waiting throughout pays, or a catch that
+is held. A prior (the bias of
 the action head set to ``action_prior``) that mostly waits, reaches with both
 hands rather than one and seldom releases lets PPO see both outcomes; training
 moves the bias like any other weight.
