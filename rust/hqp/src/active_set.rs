@@ -11,7 +11,11 @@
 //! the wrong sign, leaves the active set (Alg. 1, line 11). A row whose
 //! residual or multiplier is nonzero with the right sign is locked: every lower
 //! level must keep it, as in the cascade (10). The final least-norm
-//! regularization is a last level `min |x|^2`.
+//! regularization is a last level `min |x|^2`. When the anti-cycling rule kept
+//! rows at a bound during a solve, that level is solved again on its own, over
+//! the optimal set of the hierarchy ([`crate::least_norm`]): with dependent
+//! active rows the dual test's multipliers are not unique, and a kept row can
+//! leave the least-norm point (the split of the contact forces) off the optimum.
 //!
 //! Cost of an iteration. The HCOD being computed level by level (Escande et
 //! al., IJRR 2014), a change in the active set of level k leaves the factors
@@ -29,6 +33,7 @@
 use nalgebra::DVector;
 
 use crate::hcod::Hcod;
+use crate::least_norm::LeastNorm;
 use crate::problem::Hierarchy;
 use crate::solution::{Activity, Options, Solution, Status};
 use crate::HqpError;
@@ -59,6 +64,7 @@ struct Workspace {
     kept: Vec<bool>,
     warm: bool,
     hcod: Hcod,
+    least_norm: LeastNorm,
     x: DVector<f64>,
     xs: DVector<f64>,
     d: DVector<f64>,
@@ -112,6 +118,11 @@ impl ActiveSetSolver {
 /// row is kept (anti-cycling).
 const MAX_RELEASES: u32 = 10;
 
+/// Largest violation of a fixed row or a bound, relative to `1 + |value|`,
+/// that a point of the least-norm level may have to replace the active
+/// search's.
+const LEAST_NORM_TOLERANCE: f64 = 1e-8;
+
 /// Activation rounds per level in a cold start.
 const COLD_ROUNDS: usize = 4;
 
@@ -142,6 +153,7 @@ impl Workspace {
         let level_of = rows.iter().enumerate().flat_map(|(k, &r)| std::iter::repeat_n(k, r)).collect();
         Self {
             hcod: Hcod::new(h.n, &rows),
+            least_norm: LeastNorm::new(h.n, m),
             dirty: 0,
             factorizations: 0,
             level_of,
@@ -376,6 +388,32 @@ impl Workspace {
         self.set_state(g, new);
     }
 
+    /// The anti-cycling rule kept rows at a bound in this solve, so the point
+    /// may be above the optimum of the least-norm level: that level is solved
+    /// on its own ([`crate::least_norm`]). Its point replaces `x` when it is
+    /// shorter and keeps every fixed row and bound, and its active bounds
+    /// become the active set of the rows with zero slack (the next warm start).
+    fn least_norm_level(&mut self, h: &Hierarchy, tol: f64, rank_tol: f64) {
+        if self.least_norm.solve(h, self.ax.as_slice(), tol, rank_tol).is_err() {
+            return;
+        }
+        let (fixed, bounds) = self.least_norm.violations();
+        let shorter = self.least_norm.x().iter().map(|v| v * v).sum::<f64>() < self.x.norm_squared();
+        if !(shorter && fixed <= LEAST_NORM_TOLERANCE && bounds <= LEAST_NORM_TOLERANCE) {
+            return;
+        }
+        self.x.as_mut_slice().copy_from_slice(self.least_norm.x());
+        Self::product(h, &self.offset, &self.x, &mut self.ax);
+        for g in 0..self.state.len() {
+            if self.least_norm.is_bounded(g) {
+                self.state[g] = Activity::Inactive;
+            }
+        }
+        for (g, lower) in self.least_norm.active_bounds() {
+            self.state[g] = if lower { Activity::Lower } else { Activity::Upper };
+        }
+    }
+
     fn run(&mut self, h: &Hierarchy, options: &Options) {
         self.sanitize(h);
         // A new problem: every level is refactorized.
@@ -469,6 +507,9 @@ impl Workspace {
             status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
         }
         let status = status.expect("the loop ends with a status");
+        if status == Status::Optimal && self.kept.iter().any(|&k| k) && options.damping.iter().all(|&d| d == 0.0) {
+            self.least_norm_level(h, tol, options.rank_tolerance);
+        }
         self.warm = status == Status::Optimal;
         let sol = &mut self.solution;
         sol.x.copy_from(&self.x);

@@ -21,6 +21,7 @@ pub mod cascade;
 pub mod corpus;
 pub mod error;
 mod hcod;
+mod least_norm;
 pub mod problem;
 pub mod solution;
 

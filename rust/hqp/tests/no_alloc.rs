@@ -76,3 +76,25 @@ fn solves_allocate_nothing_after_setup() {
         solver.solve(&other.h).unwrap();
     }) > 0);
 }
+
+/// The least-norm level solved on its own (after a solve whose anti-cycling
+/// rule kept rows, see `degenerate_split.rs`) allocates nothing either.
+#[test]
+fn least_norm_level_allocates_nothing() {
+    let load = |name: &str| {
+        let path = format!("{}/tests/data/standing_split/{name}", env!("CARGO_MANIFEST_DIR"));
+        contactgym_hqp::corpus::CorpusProblem::from_json(&std::fs::read_to_string(path).unwrap()).unwrap().hierarchy
+    };
+    let (before, after) = (load("tick0434.json"), load("tick0435.json"));
+    let mut solver = ActiveSetSolver::new(Options::default());
+    solver.solve(&before).unwrap();
+    let mut norm = 0.0;
+    let count = allocations(|| {
+        for h in [&after, &before, &after] {
+            norm = solver.solve(h).unwrap().x.norm();
+        }
+    });
+    // 100.7219 is the cascade's least-norm |x| on tick 435; the active search alone stops at 117.1.
+    assert!((norm - 100.7219).abs() < 1e-3, "|x| {norm}");
+    assert_eq!(count, 0, "{count} allocations after setup");
+}

@@ -26,14 +26,15 @@
 //!   `mean_t |pred - sim| / mean_t |sim|` (a ratio of means, so that quiet ticks
 //!   with `|sim| ~ 0` do not blow up a mean of ratios); also its per-tick median
 //!   `median_t |pred - sim|_t / |sim|_t`, and their mean over ticks
-//!   (`qdd_rel_tick_mean`). They differ: most ticks agree to ~2 %, but bursts of
-//!   ankle chatter dominate the means: on a tick where the HQP re-solves (an
-//!   active-set change) the controller's ankle torques jump for one tick along the
-//!   internal-force directions between the feet, which its rigid-contact model does
-//!   not see (predicted qdd ~0) but which rock the light feet on rapier's compliant
-//!   sole contacts (ankle qdd +-100 rad/s^2, alternating, decaying over ~20 ticks).
-//!   At the defaults: mean over ticks 3.1 % reaching, 3.7 % after a sideways push,
-//!   8.2 % standing, 7.7 % after a forward push (`examples/consistency_probe.rs`);
+//!   (`qdd_rel_tick_mean`). They differ where a few ticks carry most of the
+//!   error: an HQP re-solve, a push, the impact of a touch. At the defaults, mean
+//!   over ticks 4.4 % standing, 2.6 % after a forward push, 3.7 % after a sideways
+//!   push, 3.0 % reaching (`examples/consistency_probe.rs`, `tests/closed_loop.rs`).
+//!   Standing measured 8.2 % while the HQP's least-norm level could jump on the
+//!   ticks of an active-set change (see `contactgym_hqp::least_norm`): the ankle
+//!   torques then moved along the internal-force directions between the feet, which
+//!   the rigid-contact model does not see, and rocked the light feet on rapier's
+//!   compliant sole contacts;
 //! * contact normal forces: for every controller contact, the sum of its vertex
 //!   normal forces vs the simulator's normal force on the link carrying the
 //!   contact frame (averaged over the tick's physics steps); relative error
@@ -394,7 +395,7 @@ pub struct Consistency {
     pub qdd_rel_median: f64,
     /// Mean over ticks of `|qdd_pred - qdd_sim| / |qdd_sim|` (ticks with `|qdd_sim| > 0`):
     /// "differ by <= 5 % relative on average" read per tick. Between the median and
-    /// the ratio of means: a burst of ankle chatter (see the module docs) weighs by
+    /// the ratio of means: a burst of large errors (see the module docs) weighs by
     /// its number of ticks, not by its magnitude.
     pub qdd_rel_tick_mean: f64,
     pub qdd_err_mean: f64,

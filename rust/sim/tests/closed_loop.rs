@@ -15,20 +15,19 @@
 //! measured over windows that exclude those events plus 0.2 s after them, and are
 //! `sum |f_pred - f_sim| / sum |f_sim|` over (tick, contact) rows for the normal
 //! forces, and for qdd the per-tick median of `|qdd_pred - qdd_sim| / |qdd_sim|`
-//! (Euclidean norms over all nv rows). The mean over ticks of the same per-tick
-//! ratio (`qdd_rel_tick_mean`) is asserted <= 5 % where it holds: reaching (3.1 %)
-//! and after the sideways push (3.7 %); it is 8.2 % standing and 7.7 % after the
-//! forward push (printed, not asserted). The ratio of means
-//! `mean_t |qdd_pred - qdd_sim| / mean_t |qdd_sim|` is printed too: 5.7 % sideways
-//! push, 19 % reaching, 42 % forward push, ~100 % in quiet standing. Both are
-//! dominated by bursts of ankle chatter (the worst 5 % of the ticks hold 95-100 %
-//! of the error): on a tick where the HQP re-solves (active-set change, ~200
-//! iterations instead of 0) the controller's ankle torques jump by ~1 N m for one
-//! tick, along the internal-force directions of the two feet that its rigid-contact
-//! model cannot see (the predicted qdd stays ~0), and rapier's compliant sole
-//! contacts rock the light feet (ankle-roll qdd +-100 rad/s^2 alternating from tick
-//! to tick, decaying over ~20 ticks). See `examples/consistency_probe.rs`
-//! (`CP_TRACE=440,470`) and the crate README.
+//! (Euclidean norms over all nv rows) and the mean over ticks of the same ratio
+//! (`qdd_rel_tick_mean`), both asserted <= 5 %: standing 4.4 % (median 4.3 %),
+//! after the forward push 2.6 %, after the sideways push 3.7 %, reaching 3.0 %.
+//! The ratio of means `mean_t |qdd_pred - qdd_sim| / mean_t |qdd_sim|` is printed
+//! too (7.8 % standing, where `|qdd_sim|` is 0.008 rad/s^2 on average; 2.2 %
+//! forward, 5.7 % sideways, 13 % reaching, where a few ticks of re-solves weigh).
+//! Until the HQP solved its least-norm level exactly (`contactgym_hqp::least_norm`),
+//! standing measured 8.2 % and the forward push 7.7 %: on the ticks of an
+//! active-set change the contact-force split jumped (|x| 117 instead of 100.7),
+//! the ankle torques by ~2 N m along the internal-force directions of the two feet
+//! that the rigid-contact model cannot see, and rapier's compliant sole contacts
+//! rocked the light feet (ankle-roll qdd +-100 rad/s^2, decaying over ~20 ticks).
+//! See `examples/consistency_probe.rs` and the crate README.
 
 use std::sync::Arc;
 
@@ -108,6 +107,8 @@ fn standing_short() {
     assert!(com_err <= 5e-3, "CoM error {com_err}");
     assert!(slip <= 1e-3, "slip {slip}");
     assert!(c.normal_force_rel <= 0.05, "normal force relative error {}", c.normal_force_rel);
+    assert!(c.qdd_rel_median <= 0.05, "qdd relative error (median) {}", c.qdd_rel_median);
+    assert!(c.qdd_rel_tick_mean <= 0.05, "qdd relative error (mean over ticks) {}", c.qdd_rel_tick_mean);
     assert!(c.zmp_err_mean <= 5e-3, "ZMP error {}", c.zmp_err_mean);
 }
 
@@ -128,9 +129,7 @@ fn standing_60s() {
 
 /// Pushes 50 N for 0.1 s at the chest; the robot recovers: CoM back within 5 mm of its
 /// target, at rest, feet in place; the consistency over the recovery is within 5 %.
-/// `tick_mean_bound`: the bound asserted on the mean per-tick qdd relative error over
-/// the recovery window, where it holds (see the module docs).
-fn push_recovery(direction: Vector3<f64>, label: &str, tick_mean_bound: Option<f64>) {
+fn push_recovery(direction: Vector3<f64>, label: &str) {
     let model = humanoid();
     let mut ep = floor_episode(&model);
     ep.step(ticks(&ep, 0.5));
@@ -165,20 +164,17 @@ fn push_recovery(direction: Vector3<f64>, label: &str, tick_mean_bound: Option<f
     assert!(slip <= 1e-3, "{label}: slip {slip}");
     assert!(cons.qdd_rel_median <= 0.05, "{label}: qdd relative error (median) {}", cons.qdd_rel_median);
     assert!(cons.normal_force_rel <= 0.05, "{label}: normal force relative error {}", cons.normal_force_rel);
-    if let Some(b) = tick_mean_bound {
-        assert!(cons.qdd_rel_tick_mean <= b, "{label}: qdd relative error (mean over ticks) {}", cons.qdd_rel_tick_mean);
-    }
+    assert!(cons.qdd_rel_tick_mean <= 0.05, "{label}: qdd relative error (mean over ticks) {}", cons.qdd_rel_tick_mean);
 }
 
 #[test]
 fn push_forward_recovers() {
-    // Mean per-tick qdd error 7.7 % here (ankle chatter after HQP re-solves): not asserted.
-    push_recovery(Vector3::x(), "forward", None);
+    push_recovery(Vector3::x(), "forward");
 }
 
 #[test]
 fn push_sideways_recovers() {
-    push_recovery(Vector3::y(), "sideways", Some(0.05));
+    push_recovery(Vector3::y(), "sideways");
 }
 
 /// A pad pose on the plane x = `x` (pad z, the outward normal, along +x; pad x up).
