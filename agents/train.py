@@ -57,6 +57,34 @@ def make_vec(env_id: str, n_envs: int, seed: int, vec: str, env_kwargs: dict | N
     return venv
 
 
+def linear_schedule(initial: float):
+    """rl-zoo's ``lin_<value>``: ``value`` times the remaining fraction of training (1 -> 0)."""
+
+    def schedule(progress_remaining: float) -> float:
+        return progress_remaining * initial
+
+    return schedule
+
+
+def schedules(hp: dict) -> dict:
+    """``hp`` with rl-zoo's ``lin_<value>`` strings (``learning_rate``, ``clip_range``)
+    turned into linear schedules; ``ValueError`` for a malformed one."""
+    out = dict(hp)
+    for key in ("learning_rate", "clip_range"):
+        v = out.get(key)
+        if isinstance(v, str):
+            try:
+                if not v.startswith("lin_"):
+                    raise ValueError
+                initial = float(v[4:])
+            except ValueError:
+                raise ValueError(f"{key}: expected a number or 'lin_<number>' (got {v!r})") from None
+            if not initial > 0:
+                raise ValueError(f"{key}: the initial value of {v!r} must be > 0")
+            out[key] = linear_schedule(initial)
+    return out
+
+
 def train(
     algo: str,
     env_id: str,
@@ -89,6 +117,7 @@ def train(
     normalize = hp.pop("normalize", False)
     if not (isinstance(normalize, bool) or isinstance(normalize, dict)):
         raise ValueError(f"normalize must be true, false or a mapping of VecNormalize arguments (got {normalize!r})")
+    model_kwargs = schedules(hp)  # before any environment starts: a malformed schedule is a ValueError
     name = name or f"{algo}_{env_id.split('/')[-1]}_{time.strftime('%Y%m%d-%H%M%S')}"
     run = Path(runs_dir) / name
     run.mkdir(parents=True, exist_ok=True)
@@ -108,7 +137,7 @@ def train(
         # The evaluation callback copies the training statistics into it before each evaluation.
         eval_env = VecNormalize(eval_env, training=False, norm_obs=norm.get("norm_obs", True), norm_reward=False)
     cls = algorithms()[algo]
-    model = cls(policy_cls, venv, seed=seed, verbose=verbose, tensorboard_log=str(run / "tb"), device="cpu", **hp)
+    model = cls(policy_cls, venv, seed=seed, verbose=verbose, tensorboard_log=str(run / "tb"), device="cpu", **model_kwargs)
     if algo == "maskable_ppo":
         from sb3_contrib.common.maskable.callbacks import MaskableEvalCallback as Eval
     else:

@@ -179,3 +179,22 @@ def test_bad_normalize_setting_is_a_clear_error(tmp_path):
         hp.write_text(SMALL["ppo"] + f"  normalize: {bad}\n")
         with pytest.raises(ValueError, match=match):
             train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="bad", eval_freq=10**6, progress=False, hyperparams_file=hp)
+
+
+def test_linear_schedules(tmp_path):
+    """rl-zoo's ``lin_<value>`` for the learning rate and the clip range: the value
+    times the remaining fraction of training; a malformed one is a ValueError
+    before any environment starts."""
+    hp = train.schedules({"learning_rate": "lin_1e-3", "clip_range": 0.2, "gamma": 0.95})
+    assert hp["clip_range"] == 0.2 and hp["gamma"] == 0.95
+    assert hp["learning_rate"](1.0) == pytest.approx(1e-3) and hp["learning_rate"](0.25) == pytest.approx(2.5e-4)
+    for bad in ("1e-3", "lin_x", "lin_-1", "lin_0"):
+        with pytest.raises(ValueError, match="learning_rate"):
+            train.schedules({"learning_rate": bad})
+    hp_file = tmp_path / "hp.yml"
+    hp_file.write_text(SMALL["ppo"] + "  learning_rate: lin_3e-4\n")
+    run = train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="lin", eval_freq=10**6, progress=False, hyperparams_file=hp_file)
+    assert json.loads((run / "config.json").read_text())["hyperparams"]["learning_rate"] == "lin_3e-4"
+    hp_file.write_text(SMALL["ppo"] + "  learning_rate: fast\n")
+    with pytest.raises(ValueError, match="learning_rate"):
+        train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="bad", eval_freq=10**6, progress=False, hyperparams_file=hp_file)

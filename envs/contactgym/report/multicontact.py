@@ -217,6 +217,7 @@ MC_AGREE_TAU = 1e-6  # N m: a tick's eq. 37 and tangent torques "agree" within t
 
 MC_ON_TOP = 0.01  # m: a pad within this of its support's top is on it
 MC_OFF = 0.03  # m: a lifted pad this far above its top is off it
+MC_HOLD_WINDOW = 0.3  # s: the end of a stance on the hands over which its forces are read
 
 
 def multicontact_checks(res: dict) -> list:
@@ -224,10 +225,12 @@ def multicontact_checks(res: dict) -> list:
     left/right foot and left/right hand normal force, left/right sole and pad height):
     single support: the lifted foot's largest force, its sole height at the end, the
     stance foot's share of the weight, the CoM over the stance sole; a limb put down:
-    its force at the end (and a hand's pad on its top); a stance on the hands, at its
-    end: the controller's contacts, each hand's force, whether the supporting pads are
-    on their tops and, with one hand, how high the free pad is above its top. Each
-    entry's ``ok`` says whether the stance was achieved."""
+    its force at the end (and a hand's pad on its top); a stance on the hands: the
+    controller's contacts at its end, each hand's mean force (and its range) over its
+    last MC_HOLD_WINDOW s, whether the supporting pads are on their tops and, with one
+    hand, how high the free pad is above its top (at its end). Each entry's ``ok`` says
+    whether the stance was achieved: supporting hands carry 10 N or more on average,
+    a free hand carries nothing over the window."""
     d = res["data"]
     out = []
     for label, t0, t1, contacts in res["phases"]:
@@ -246,11 +249,17 @@ def multicontact_checks(res: dict) -> list:
             e = dict(label=label, down_force=float(rows[-1, col]))
             e["ok"] = e["down_force"] >= 10.0 and (limb.endswith("foot") or abs(pads[col - 6]) <= MC_ON_TOP)
         elif label.startswith("feet + "):
+            # Forces over the stance's last MC_HOLD_WINDOW s: a single sample of a rapier
+            # hand contact's force chatters (0 to 300 N from sample to sample on a pad
+            # resting on its top), its mean does not.
             support = [i for i, s in enumerate(("left", "right")) if "two" in label or s in label]
-            e = dict(label=label, contacts=contacts, hand_forces=rows[-1, 6:8].tolist(), pads_above_top=pads.tolist())
-            e["ok"] = all(abs(pads[i]) <= MC_ON_TOP and rows[-1, 6 + i] > 0.0 for i in support)
+            end = rows[rows[:, 0] > t1 - MC_HOLD_WINDOW]
+            e = dict(label=label, contacts=contacts, hand_forces=end[:, 6:8].mean(axis=0).tolist(),
+                     hand_force_range=[[float(end[:, 6 + i].min()), float(end[:, 6 + i].max())] for i in range(2)],
+                     pads_above_top=pads.tolist())
+            e["ok"] = all(abs(pads[i]) <= MC_ON_TOP and e["hand_forces"][i] >= 10.0 for i in support)
             if len(support) == 1:
-                e["ok"] = e["ok"] and pads[1 - support[0]] >= MC_OFF and rows[-1, 7 - support[0]] == 0.0
+                e["ok"] = e["ok"] and pads[1 - support[0]] >= MC_OFF and end[:, 7 - support[0]].max() == 0.0
         else:
             continue
         out.append(e)
@@ -315,13 +324,14 @@ def multicontact_lines(res: dict) -> list[str]:
             lines.append(f"| {c['label']} | {c['lifted_force']:.1f} N | {100 * c['lifted_height']:.1f} cm | "
                          f"{100 * c['stance_share']:.1f} % | {'yes' if c['com_inside'] else 'no'} |")
     checks = multicontact_checks(res)
-    lines += ["", "| stance on the hands (at its end) | controller contacts | left hand | right hand | pads above their tops (l, r) | achieved |",
+    lines += ["", f"| stance on the hands | controller contacts (at its end) | left hand (mean over its last {MC_HOLD_WINDOW:g} s; range) "
+              "| right hand | pads above their tops (l, r; at its end) | achieved |",
               "|---|---|---|---|---|---|"]
     for c in checks:
         if "hand_forces" in c:
             z = ", ".join(f"{100 * x:+.1f} cm" for x in c["pads_above_top"])
-            lines.append(f"| {c['label']} | {', '.join(c['contacts'])} | {c['hand_forces'][0]:.0f} N | {c['hand_forces'][1]:.0f} N | "
-                         f"{z} | {'yes' if c['ok'] else 'no'} |")
+            f = [f"{c['hand_forces'][i]:.0f} N ({c['hand_force_range'][i][0]:.0f}-{c['hand_force_range'][i][1]:.0f})" for i in range(2)]
+            lines.append(f"| {c['label']} | {', '.join(c['contacts'])} | {f[0]} | {f[1]} | {z} | {'yes' if c['ok'] else 'no'} |")
     lines += [
         "",
         "Put down again (normal force at the end of the phase): "
@@ -352,9 +362,11 @@ def multicontact_lines(res: dict) -> list[str]:
         "pressed on or slid off its top instead of rising.",
         "",
         "Not achieved: " + (", ".join(c["label"] for c in checks if not c["ok"]) or "none") + ". (A stance on the",
-        f"hands is achieved when each supporting pad is within {100 * MC_ON_TOP:.0f} cm of its top and carries force and a",
-        f"free pad is {100 * MC_OFF:.0f} cm above its top carrying none; a put-down when the limb carries 10 N or more, a",
-        "hand's pad on its top.)",
+        f"hands is achieved when each supporting pad is within {100 * MC_ON_TOP:.0f} cm of its top and carries 10 N or more",
+        f"on average over the stance's last {MC_HOLD_WINDOW:g} s, and a free pad is {100 * MC_OFF:.0f} cm above its top carrying none;",
+        "a put-down when the limb carries 10 N or more, a hand's pad on its top.) A supporting hand's force",
+        "chatters from sample to sample (the range in the table) while its pad rests on its top: the impacts of",
+        "rapier's contact on the light hand.",
         "",
         "![multi-contact](d_multicontact.png)",
         "",

@@ -118,10 +118,11 @@ impl ActiveSetSolver {
 /// row is kept (anti-cycling).
 const MAX_RELEASES: u32 = 10;
 
-/// Largest violation of a fixed row or a bound, relative to `1 + |value|`,
-/// that a point of the least-norm level may have to replace the active
-/// search's.
-const LEAST_NORM_TOLERANCE: f64 = 1e-8;
+/// Largest violation of a fixed row or a bound (rows of unit norm), relative
+/// to `1 + |value|`, that a point of the least-norm level may have to replace
+/// the active search's. Measured up to 8e-8 on the eq. (37) stacks of the
+/// report's section D, whose rows span four orders of magnitude.
+const LEAST_NORM_TOLERANCE: f64 = 1e-7;
 
 /// Activation rounds per level in a cold start.
 const COLD_ROUNDS: usize = 4;

@@ -26,6 +26,8 @@
 //! turn negative. The active normals stay linearly independent, so the
 //! multipliers are unique. `J` (orthogonal) and `R` (upper triangular) with
 //! `J^T N = [R; 0]` for the active normals `N` are updated by Givens rotations.
+//! The rows are scaled to unit norm first, and one step of iterative refinement
+//! ends the solve.
 //!
 //! Everything is preallocated for a shape; no method allocates.
 
@@ -47,6 +49,8 @@ pub(crate) struct LeastNorm {
     n: usize,
     /// The rows, contiguous: row `g` is `a[g n .. (g + 1) n]`.
     a: Vec<f64>,
+    /// `1 / |a_g|` of the hierarchy's row (1 for a zero row).
+    scale: Vec<f64>,
     row: Vec<Row>,
     /// `J`, column-major: column `c` is `j[c n .. (c + 1) n]`.
     j: Vec<f64>,
@@ -84,6 +88,7 @@ impl LeastNorm {
         Self {
             n,
             a: vec![0.0; n * m],
+            scale: vec![1.0; m],
             row: vec![Row::Free; m],
             j: vec![0.0; n * n],
             r: vec![0.0; n * n],
@@ -118,14 +123,20 @@ impl LeastNorm {
         let mut g = 0;
         for l in &h.levels {
             for i in 0..l.rows() {
-                for c in 0..n {
-                    self.a[g * n + c] = l.a[(i, c)];
-                }
                 let (lb, ub, v) = (l.lb[i], l.ub[i], ax[g]);
-                self.row[g] = if l.is_equality(i) || v < lb - tol || v > ub + tol {
-                    Row::Fixed(v)
+                let fixed = l.is_equality(i) || v < lb - tol || v > ub + tol;
+                // Rows of unit norm (the same set; better conditioned R when the rows'
+                // scales differ, as between dynamics rows in N and task rows).
+                let norm = l.a.row(i).norm();
+                let s = if norm > 0.0 { 1.0 / norm } else { 1.0 };
+                self.scale[g] = s;
+                for c in 0..n {
+                    self.a[g * n + c] = s * l.a[(i, c)];
+                }
+                self.row[g] = if fixed {
+                    Row::Fixed(s * v)
                 } else if lb.is_finite() || ub.is_finite() {
-                    Row::Bounded(lb, ub)
+                    Row::Bounded(s * lb, s * ub)
                 } else {
                     Row::Free
                 };
@@ -162,20 +173,23 @@ impl LeastNorm {
                     }
                     let ag = &self.a[g * n..(g + 1) * n];
                     let v = dot(ag, &self.x);
-                    let norm = dot(ag, ag).sqrt().max(f64::MIN_POSITIVE);
-                    let (viol, sign, b) = if v < lb - tol { (lb - v, 1.0, lb) } else if v > ub + tol { (v - ub, -1.0, -ub) } else { continue };
-                    if worst.is_none_or(|(_, w, _, _)| viol / norm > w) {
-                        worst = Some((g, viol / norm, sign, b));
+                    let t = tol * self.scale[g];
+                    let (viol, sign, b) = if v < lb - t { (lb - v, 1.0, lb) } else if v > ub + t { (v - ub, -1.0, -ub) } else { continue };
+                    if worst.is_none_or(|(_, w, _, _)| viol > w) {
+                        worst = Some((g, viol, sign, b));
                     }
                 }
             }
-            let Some((g, _, sign, b)) = worst else { return Ok(()) };
+            let Some((g, _, sign, b)) = worst else {
+                self.refine();
+                return Ok(());
+            };
             self.add(g, sign, false, b, rank_tol, &mut steps, max_steps)?;
         }
     }
 
     /// The largest violation at the last point, relative to `1 + |value|`, of
-    /// the fixed rows and of the bounds.
+    /// the fixed rows and of the bounds (rows scaled to unit norm).
     pub(crate) fn violations(&self) -> (f64, f64) {
         let n = self.n;
         let (mut fixed, mut bounds) = (0.0f64, 0.0f64);
@@ -193,6 +207,34 @@ impl LeastNorm {
     /// Whether global row `g` kept its bounds (zero slack) in the last solve.
     pub(crate) fn is_bounded(&self, g: usize) -> bool {
         matches!(self.row[g], Row::Bounded(..))
+    }
+
+    /// One step of iterative refinement: the residuals `r` of the active
+    /// constraints are removed by the least-norm correction in their span,
+    /// `x += J1 y` with `R^T y = r` (the round-off of the updates, amplified by
+    /// nearly dependent rows, would otherwise stay in `x`).
+    fn refine(&mut self) {
+        let n = self.n;
+        let q = self.act_row.len();
+        for i in 0..q {
+            let g = self.act_row[i];
+            let target = match self.row[g] {
+                Row::Fixed(v) => v,
+                Row::Bounded(lb, ub) => if self.act_sign[i] > 0.0 { lb } else { ub },
+                Row::Free => unreachable!("a free row is never active"),
+            };
+            let mut r = self.act_sign[i] * (target - dot(&self.a[g * n..(g + 1) * n], &self.x));
+            for k in 0..i {
+                r -= self.r[i * n + k] * self.rv[k];
+            }
+            self.rv[i] = r / self.r[i * n + i];
+        }
+        for i in 0..q {
+            let y = self.rv[i];
+            for (xi, ji) in self.x.iter_mut().zip(&self.j[i * n..(i + 1) * n]) {
+                *xi += y * ji;
+            }
+        }
     }
 
     /// Adds constraint `sign a_g x >= b` (`= b` when `fixed`), moving `x` to
