@@ -2,7 +2,7 @@
 # n_timesteps is the default budget of `agents/train.py` (override with --timesteps).
 contactgym/WallReach-v0:
   n_envs: 2
-  n_timesteps: 30000     # ~12 min at ~41 agent steps/s (2 envs) on the 2-core machine
+  n_timesteps: 36000     # ~13.5 min at ~44 agent steps/s (2 envs) on the 2-core machine
   policy: PriorMlpPolicy # agents/policies.py: MlpPolicy starting from action_prior
   # Observations normalised by running statistics (agents/train.py): raw, the
   # entries that decide (CoM velocity ~0.1 m/s, hand-to-wall ~1 m) vary by a few

@@ -16,7 +16,9 @@
 //! `sum |f_pred - f_sim| / sum |f_sim|` over (tick, contact) rows for the normal
 //! forces, and for qdd the per-tick median of `|qdd_pred - qdd_sim| / |qdd_sim|`
 //! (Euclidean norms over all nv rows) and the mean over ticks of the same ratio
-//! (`qdd_rel_tick_mean`), both asserted <= 5 %: standing 4.4 % (median 4.3 %),
+//! (`qdd_rel_tick_mean`), both asserted <= 5 %: standing 4.4 % (median 4.3 %; 0.5-3.5 s,
+//! the robot coming to rest; fully at rest, over `standing_60s`, |qdd_sim| is 4e-4 rad/s^2
+//! and |qdd_pred - qdd_sim| 3e-5: noise against noise, per-tick ratios ~1, not asserted),
 //! after the forward push 2.6 %, after the sideways push 3.7 %, reaching 3.0 %.
 //! The ratio of means `mean_t |qdd_pred - qdd_sim| / mean_t |qdd_sim|` is printed
 //! too (7.8 % standing, where `|qdd_sim|` is 0.008 rad/s^2 on average; 2.2 %
