@@ -68,20 +68,20 @@ def linear_schedule(initial: float):
 
 def schedules(hp: dict) -> dict:
     """``hp`` with rl-zoo's ``lin_<value>`` strings (``learning_rate``, ``clip_range``)
-    turned into linear schedules; ``ValueError`` for a malformed one."""
+    turned into linear schedules, and numbers YAML left as strings (``1e-3``: YAML 1.1
+    wants ``1.0e-3``) into numbers; ``ValueError`` for anything else."""
     out = dict(hp)
     for key in ("learning_rate", "clip_range"):
         v = out.get(key)
         if isinstance(v, str):
+            linear = v.startswith("lin_")
             try:
-                if not v.startswith("lin_"):
-                    raise ValueError
-                initial = float(v[4:])
+                value = float(v[4:] if linear else v)
             except ValueError:
                 raise ValueError(f"{key}: expected a number or 'lin_<number>' (got {v!r})") from None
-            if not initial > 0:
-                raise ValueError(f"{key}: the initial value of {v!r} must be > 0")
-            out[key] = linear_schedule(initial)
+            if not value > 0:
+                raise ValueError(f"{key}: {v!r} must be > 0")
+            out[key] = linear_schedule(value) if linear else value
     return out
 
 

@@ -183,12 +183,13 @@ def test_bad_normalize_setting_is_a_clear_error(tmp_path):
 
 def test_linear_schedules(tmp_path):
     """rl-zoo's ``lin_<value>`` for the learning rate and the clip range: the value
-    times the remaining fraction of training; a malformed one is a ValueError
-    before any environment starts."""
+    times the remaining fraction of training; a number YAML read as a string is a
+    number; anything else is a ValueError before any environment starts."""
     hp = train.schedules({"learning_rate": "lin_1e-3", "clip_range": 0.2, "gamma": 0.95})
     assert hp["clip_range"] == 0.2 and hp["gamma"] == 0.95
     assert hp["learning_rate"](1.0) == pytest.approx(1e-3) and hp["learning_rate"](0.25) == pytest.approx(2.5e-4)
-    for bad in ("1e-3", "lin_x", "lin_-1", "lin_0"):
+    assert train.schedules({"learning_rate": "1e-3"})["learning_rate"] == 1e-3  # YAML 1.1 reads 1e-3 as a string
+    for bad in ("fast", "lin_x", "lin_-1", "lin_0", "-1e-3"):
         with pytest.raises(ValueError, match="learning_rate"):
             train.schedules({"learning_rate": bad})
     hp_file = tmp_path / "hp.yml"
