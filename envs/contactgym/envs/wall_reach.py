@@ -50,7 +50,7 @@ class WallReachEnv(ContactEnv):
     wall up to about 1.3 m away (a few catches miss: the head hits first); after a
     weak one, reaching for a wall beyond about 1.3 m is a fall. On the 100
     held-out seeds of ``agents/evaluate.py``: reaching at once after the strong
-    pushes only succeeds 94 times, reaching at once always 91, never reaching 56.
+    pushes only succeeds 94 times, reaching at once always 91, never reaching 57.
 
     **Observation**: see :class:`contactgym.envs.base.ContactEnv` (33 entries);
     the hand targets are the wall points above, set from the start of the

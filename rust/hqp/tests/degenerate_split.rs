@@ -14,13 +14,10 @@
 //! and rocking the feet on rapier's contacts. The least-norm level is now
 //! solved on its own after such a solve (`least_norm`), cold and warm.
 
-use contactgym_hqp::corpus::CorpusProblem;
-use contactgym_hqp::{cascade, ActiveSetSolver, Hierarchy, Options, Solution, Status};
+mod common;
 
-fn load(name: &str) -> Hierarchy {
-    let path = format!("{}/tests/data/standing_split/{name}", env!("CARGO_MANIFEST_DIR"));
-    CorpusProblem::from_json(&std::fs::read_to_string(path).expect("committed test data")).expect("corpus JSON").hierarchy
-}
+use common::standing_split as load;
+use contactgym_hqp::{cascade, ActiveSetSolver, Hierarchy, Options, Solution, Status};
 
 /// Same slacks as the cascade (1e-9 of the scale), same least-norm x (1e-6).
 fn check(label: &str, h: &Hierarchy, native: &Solution) {

@@ -81,11 +81,7 @@ fn solves_allocate_nothing_after_setup() {
 /// rule kept rows, see `degenerate_split.rs`) allocates nothing either.
 #[test]
 fn least_norm_level_allocates_nothing() {
-    let load = |name: &str| {
-        let path = format!("{}/tests/data/standing_split/{name}", env!("CARGO_MANIFEST_DIR"));
-        contactgym_hqp::corpus::CorpusProblem::from_json(&std::fs::read_to_string(path).unwrap()).unwrap().hierarchy
-    };
-    let (before, after) = (load("tick0434.json"), load("tick0435.json"));
+    let (before, after) = (common::standing_split("tick0434.json"), common::standing_split("tick0435.json"));
     let mut solver = ActiveSetSolver::new(Options::default());
     solver.solve(&before).unwrap();
     let mut norm = 0.0;

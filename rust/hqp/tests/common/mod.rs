@@ -120,3 +120,10 @@ pub fn random_hierarchy(seed: u64, spec: Spec) -> Hierarchy {
 }
 
 pub mod moving;
+
+/// One of the two recorded standing ticks of `tests/data/standing_split/` (see
+/// `degenerate_split.rs`), in the corpus format.
+pub fn standing_split(name: &str) -> Hierarchy {
+    let path = format!("{}/tests/data/standing_split/{name}", env!("CARGO_MANIFEST_DIR"));
+    contactgym_hqp::corpus::CorpusProblem::from_json(&std::fs::read_to_string(path).expect("committed test data")).expect("corpus JSON").hierarchy
+}
