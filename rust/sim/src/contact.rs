@@ -61,6 +61,19 @@ impl LinkContact {
         self.normal_force = 0.0;
     }
 
+    /// Sets the wrench to the sum of the points' forces, with moments about `origin`
+    /// (the link frame origin, world).
+    pub(crate) fn sum_wrench(&mut self, origin: Vector3<f64>) {
+        let mut f = Vector3::zeros();
+        let mut mo = Vector3::zeros();
+        for p in &self.points {
+            f += p.force;
+            mo += (p.point - origin).cross(&p.force);
+        }
+        self.wrench.fixed_rows_mut::<3>(0).copy_from(&f);
+        self.wrench.fixed_rows_mut::<3>(3).copy_from(&mo);
+    }
+
     /// The contact force (world axes).
     pub fn force(&self) -> Vector3<f64> {
         self.wrench.fixed_rows::<3>(0).into()
@@ -85,4 +98,21 @@ pub struct TouchEvent {
     pub body: usize,
     pub other: Contactee,
     pub kind: TouchKind,
+}
+
+/// The touch events of a step: the (link, contactee) pairs of `now` not in `prev`
+/// started, those of `prev` not in `now` ended. Sorts `now`; `prev` is sorted (it was
+/// last step's `now`). Appends to `events`, which the caller cleared.
+pub(crate) fn diff_touches(now: &mut [(usize, Contactee)], prev: &[(usize, Contactee)], events: &mut Vec<TouchEvent>) {
+    now.sort_unstable();
+    for &(b, o) in now.iter() {
+        if prev.binary_search(&(b, o)).is_err() {
+            events.push(TouchEvent { body: b, other: o, kind: TouchKind::Started });
+        }
+    }
+    for &(b, o) in prev {
+        if now.binary_search(&(b, o)).is_err() {
+            events.push(TouchEvent { body: b, other: o, kind: TouchKind::Ended });
+        }
+    }
 }

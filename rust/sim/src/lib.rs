@@ -5,6 +5,7 @@
 //! See `README.md` in this crate for the API tour, conventions and defaults.
 #![doc = include_str!("../README.md")]
 
+mod checks;
 mod convert;
 pub mod contact;
 pub mod episode;

@@ -8,6 +8,7 @@
 //! | engine | type | name |
 //! |---|---|---|
 //! | rapier (default) | [`SimWorld`] | `"rapier"` |
+//! | MuJoCo 3.17 (cargo feature `mujoco`) | `mujoco::MjWorld` | `"mujoco"` |
 
 use std::sync::Arc;
 
@@ -26,15 +27,17 @@ use crate::world::{SimWorld, StepInfo};
 pub enum Engine {
     #[default]
     Rapier,
+    Mujoco,
 }
 
 impl Engine {
     /// Every engine, in the order their names are listed.
-    pub const ALL: [Engine; 1] = [Engine::Rapier];
+    pub const ALL: [Engine; 2] = [Engine::Rapier, Engine::Mujoco];
 
     pub fn name(&self) -> &'static str {
         match self {
             Engine::Rapier => "rapier",
+            Engine::Mujoco => "mujoco",
         }
     }
 
@@ -47,10 +50,15 @@ impl Engine {
     }
 
     /// A world of this engine: `model` in `scene`, standing at the model's neutral
-    /// configuration until reset.
+    /// configuration until reset. MuJoCo's MJCF takes the default
+    /// [`crate::mujoco::MjcfOptions`]; a build without the `mujoco` feature says so.
     pub fn build(&self, model: Arc<Model>, scene: &Scene, params: SimParams) -> Result<Box<dyn Physics>> {
         match self {
             Engine::Rapier => Ok(Box::new(SimWorld::new(model, scene, params)?)),
+            #[cfg(feature = "mujoco")]
+            Engine::Mujoco => Ok(Box::new(crate::mujoco::MjWorld::new(model, scene, params, &Default::default())?)),
+            #[cfg(not(feature = "mujoco"))]
+            Engine::Mujoco => Err(SimError::Params { field: "physics", reason: "this build has no MuJoCo (cargo feature `mujoco`)".into() }),
         }
     }
 }

@@ -74,7 +74,8 @@
 //! | joint limits | `joint_limits`: URDF limits as multibody limit constraints | `range="lower upper"` (MuJoCo limit constraints, default `solreflimit`) |
 //! | contact softness | `static_contact_softness` 60 Hz, damping ratio 10 (implicit spring) | `solref="2 dt 1"`, `solimp="0.99 0.99 0.001 0.5 2"` (see above; not one to one) |
 //! | self-collisions | `self_collisions`; parent/child and neutral overlaps filtered | `filterparent` + `<exclude>` pairs; `conaffinity="0"` when off |
-//! | effort clamp, divergence bound, touch distance | `clamp_effort`, `max_speed`, `touch_distance` | not physics: applied by the world around MuJoCo |
+//! | touch distance | `touch_distance`: a point counts as touching below this gap | no margin (MuJoCo's default 0): a contact exists, and touches, once the geoms penetrate. A geom `margin` would also move the contact's rest position out by the margin (MuJoCo 3.17 includes a contact below `margin` and ignores `gap` there), so the robot would stand on air |
+//! | effort clamp, divergence bound | `clamp_effort`, `max_speed` | not physics: applied by the world around MuJoCo (`MjWorld`), as around rapier |
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -7,16 +7,19 @@
 //! * [`state`]: conversions of states, accelerations and generalized forces between
 //!   the project's tangent space and MuJoCo's.
 //! * [`compile`]: all three, plus the self-collision pairs to drop, in one call.
+//! * [`MjWorld`]: the [`crate::Physics`] engine on MuJoCo.
 
 pub mod layout;
 pub mod mjcf;
 pub mod state;
+mod world;
 
 use contactgym_dynamics::Model;
 pub use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
 
 pub use layout::MjLayout;
 pub use mjcf::{write_mjcf, ContactSoftness, MjcfOptions};
+pub use world::MjWorld;
 
 use crate::error::{Result, SimError};
 use crate::params::SimParams;
@@ -25,7 +28,15 @@ use crate::scene::Scene;
 /// Compiles an MJCF document; MuJoCo's message (which names the element) becomes
 /// [`SimError::Model`]. A loaded libmujoco of another version than the bindings' is an
 /// error too (mujoco-rs would panic on it).
+///
+/// The first call routes MuJoCo's log (its warnings, e.g. an unstable step) to the `log`
+/// crate, so that MuJoCo writes no `MUJOCO_LOG.TXT` into the working directory; the
+/// worlds report what matters as [`SimError`]s.
 pub fn load(xml: &str) -> Result<MjModel> {
+    static LOG_HOOK: std::sync::Once = std::sync::Once::new();
+    // SAFETY: no MuJoCo model exists before the first `load`, so no other thread uses
+    // MuJoCo while the hook is installed; `Once` makes the other callers wait.
+    LOG_HOOK.call_once(|| unsafe { mujoco_rs::logging::install_logging_hook() });
     let expected = mujoco_rs::mujoco_c::mjVERSION_HEADER;
     // SAFETY: `mj_version` only returns a constant of the loaded library.
     let linked = unsafe { mujoco_rs::mujoco_c::mj_version() } as u32;
@@ -35,11 +46,13 @@ pub fn load(xml: &str) -> Result<MjModel> {
     MjModel::from_xml_string(xml).map_err(|e| SimError::Model(format!("MuJoCo rejected the generated MJCF: {e}")))
 }
 
-/// A compiled MuJoCo world: the model, the layout and the MJCF it came from.
+/// A compiled MuJoCo world: the model, the layout, the MJCF it came from and the
+/// options it was written with (self-collision exclusions included).
 pub struct Compiled {
     pub mj: MjModel,
     pub layout: MjLayout,
     pub mjcf: String,
+    pub options: MjcfOptions,
 }
 
 /// Writes and compiles `model` on `scene`. With [`SimParams::self_collisions`], the
@@ -53,10 +66,16 @@ pub fn compile(model: &Model, scene: &Scene, params: &SimParams, options: &MjcfO
         let layout = MjLayout::new(model, &mj)?;
         options.exclude.extend(overlapping_pairs(&mj, &layout)?);
     }
+    compile_exact(model, scene, params, options)
+}
+
+/// Writes and compiles `model` on `scene` with `options` as given (no search for
+/// overlapping pairs): a new scene for a world [`compile`] already built.
+pub fn compile_exact(model: &Model, scene: &Scene, params: &SimParams, options: MjcfOptions) -> Result<Compiled> {
     let mjcf = write_mjcf(model, scene, params, &options)?;
     let mj = load(&mjcf)?;
     let layout = MjLayout::new(model, &mj)?;
-    Ok(Compiled { mj, layout, mjcf })
+    Ok(Compiled { mj, layout, mjcf, options })
 }
 
 /// Pairs of model bodies in penetrating contact at MuJoCo's `qpos0` (joints at zero).
@@ -67,6 +86,7 @@ fn overlapping_pairs(mj: &MjModel, layout: &MjLayout) -> Result<Vec<(usize, usiz
     let mut pairs = Vec::new();
     for c in data.contact() {
         if c.dist > 0.0 {
+            // Within the touch margin but apart.
             continue;
         }
         let body = |g: i32| layout.model_body_of(geom_body[g as usize] as usize);

@@ -6,6 +6,7 @@ use ::nalgebra::Vector3;
 
 use super::{ExternalForce, SimWorld, StepInfo};
 use crate::convert::vec_to_r;
+use crate::checks::{joint_effort, joint_effort_offset, scan_state};
 use crate::error::{Result, SimError};
 use crate::robot::RobotFilter;
 
@@ -13,23 +14,8 @@ impl SimWorld {
     /// Applies a world `force` at `point` (link frame) of `body` for `duration` seconds
     /// (rounded to whole steps, at least one), starting with the next step. Pushes add up.
     pub fn apply_external_force(&mut self, body: usize, point: Vector3<f64>, force: Vector3<f64>, duration: f64) -> Result<()> {
-        let nb = self.model.nbodies();
-        if body >= nb {
-            return Err(SimError::Index { name: "body", index: body, len: nb });
-        }
-        for k in 0..3 {
-            if !point[k].is_finite() {
-                return Err(SimError::NonFinite { name: "point", index: k, value: point[k] });
-            }
-            if !force[k].is_finite() {
-                return Err(SimError::NonFinite { name: "force", index: k, value: force[k] });
-            }
-        }
-        if !(duration.is_finite() && duration >= 0.0) {
-            return Err(SimError::NonFinite { name: "duration", index: 0, value: duration });
-        }
-        let steps_left = ((duration / self.params.dt).round() as u64).max(1);
-        self.pushes.push(ExternalForce { body, point, force, steps_left });
+        let push = ExternalForce::new(&self.model, body, point, force, duration, self.params.dt)?;
+        self.pushes.push(push);
         Ok(())
     }
 
@@ -53,17 +39,7 @@ impl SimWorld {
             return Err(SimError::NeedsReset { time: t });
         }
         let model = self.model.clone();
-        let nj = model.njoints();
-        let off = if tau.len() == model.nv {
-            model.joint_v_offset()
-        } else if tau.len() == nj {
-            0
-        } else {
-            return Err(SimError::Shape { name: "tau", expected: model.nv, got: tau.len() });
-        };
-        if let Some((i, &x)) = tau.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(SimError::NonFinite { name: "tau", index: i, value: x });
-        }
+        let off = joint_effort_offset(&model, tau)?;
 
         // Clear last step's user forces, then apply the joint efforts as equal and
         // opposite torques (forces) on child and parent about (along) the world joint axis.
@@ -74,10 +50,7 @@ impl SimWorld {
         }
         for b in 1..model.nbodies() {
             let body = &model.bodies[b];
-            let mut t = tau[off + b - 1];
-            if self.params.clamp_effort && body.effort_limit.is_finite() && body.effort_limit > 0.0 {
-                t = t.clamp(-body.effort_limit, body.effort_limit);
-            }
+            let t = joint_effort(&model, &self.params, tau, off, b);
             if t == 0.0 {
                 continue;
             }
@@ -119,36 +92,17 @@ impl SimWorld {
         self.read_state();
 
         // Divergence checks.
-        let mut max_speed: f64 = 0.0;
-        let mut bad: Option<String> = None;
-        for (i, &x) in self.q.iter().enumerate() {
-            if !x.is_finite() {
-                bad = Some(format!("q[{i}] = {x}"));
-                break;
+        let mut scan = scan_state(&self.q, &self.v, self.params.max_speed);
+        if scan.is_ok() && !self.world.quarantine().is_empty() {
+            scan = Err("rapier quarantined a body or collider with a non-finite state".into());
+        }
+        let max_speed = match scan {
+            Ok(s) => s,
+            Err(what) => {
+                self.diverged = Some(self.time);
+                return Err(SimError::Diverged { time: self.time, what });
             }
-        }
-        if bad.is_none() {
-            for (i, &x) in self.v.iter().enumerate() {
-                if !x.is_finite() {
-                    bad = Some(format!("v[{i}] = {x}"));
-                    break;
-                }
-                if x.abs() > max_speed {
-                    max_speed = x.abs();
-                }
-                if x.abs() > self.params.max_speed {
-                    bad = Some(format!("|v[{i}]| = {} > max_speed = {}", x.abs(), self.params.max_speed));
-                    break;
-                }
-            }
-        }
-        if bad.is_none() && !self.world.quarantine().is_empty() {
-            bad = Some("rapier quarantined a body or collider with a non-finite state".into());
-        }
-        if let Some(what) = bad {
-            self.diverged = Some(self.time);
-            return Err(SimError::Diverged { time: self.time, what });
-        }
+        };
         let inv_dt = 1.0 / self.params.dt;
         for k in 0..self.v.len() {
             self.acc[k] = (self.v[k] - self.v_prev[k]) * inv_dt;

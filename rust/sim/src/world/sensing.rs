@@ -1,11 +1,10 @@
 //! Contact sensing: the per-link contact reports and the touch events of a
 //! step, read from rapier's solver manifolds.
 
-use ::nalgebra::Vector3;
 use rapier3d_f64::utils::OrthonormalBasis;
 
 use super::SimWorld;
-use crate::contact::{ContactPoint, Contactee, TouchEvent, TouchKind};
+use crate::contact::{diff_touches, ContactPoint, Contactee};
 use crate::convert::vec_from_r;
 use crate::robot::{ROBOT_TAG, SCENE_TAG};
 
@@ -69,31 +68,12 @@ impl SimWorld {
         }
         // Wrenches about each link origin (world axes).
         for b in 0..self.contacts.len() {
-            if !self.contacts[b].touching {
-                continue;
-            }
-            let o = self.link_placement(b).trans;
-            let lc = &mut self.contacts[b];
-            let mut f = Vector3::zeros();
-            let mut mo = Vector3::zeros();
-            for p in &lc.points {
-                f += p.force;
-                mo += (p.point - o).cross(&p.force);
-            }
-            lc.wrench.fixed_rows_mut::<3>(0).copy_from(&f);
-            lc.wrench.fixed_rows_mut::<3>(3).copy_from(&mo);
-        }
-        self.touching.sort_unstable();
-        for &(b, o) in &self.touching {
-            if self.touching_prev.binary_search(&(b, o)).is_err() {
-                self.events.push(TouchEvent { body: b, other: o, kind: TouchKind::Started });
+            if self.contacts[b].touching {
+                let o = self.link_placement(b).trans;
+                self.contacts[b].sum_wrench(o);
             }
         }
-        for &(b, o) in &self.touching_prev {
-            if self.touching.binary_search(&(b, o)).is_err() {
-                self.events.push(TouchEvent { body: b, other: o, kind: TouchKind::Ended });
-            }
-        }
+        diff_touches(&mut self.touching, &self.touching_prev, &mut self.events);
     }
 }
 

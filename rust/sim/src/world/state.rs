@@ -9,37 +9,15 @@ use rapier3d_f64::math::Pose;
 use super::build::build_world;
 use super::SimWorld;
 use crate::convert::{quat_to_r, rot_from_r, vec_from_r, vec_to_r};
+use crate::checks::check_state;
 use crate::error::{Result, SimError};
 use crate::scene::Scene;
 
 impl SimWorld {
-    fn check_state(&self, q: &[f64], v: &[f64]) -> Result<()> {
-        let m = &self.model;
-        if q.len() != m.nq {
-            return Err(SimError::Shape { name: "q", expected: m.nq, got: q.len() });
-        }
-        if v.len() != m.nv {
-            return Err(SimError::Shape { name: "v", expected: m.nv, got: v.len() });
-        }
-        if let Some((i, &x)) = q.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(SimError::NonFinite { name: "q", index: i, value: x });
-        }
-        if let Some((i, &x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(SimError::NonFinite { name: "v", index: i, value: x });
-        }
-        if m.floating_base {
-            let n = (q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]).sqrt();
-            if !(n > 1e-9) {
-                return Err(SimError::NonFinite { name: "q (base quaternion norm)", index: 3, value: n });
-            }
-        }
-        Ok(())
-    }
-
     /// Teleports the robot to `(q, v)` (controller convention), keeping the contact
     /// caches and pending pushes. Clears a divergence. For a reproducible restart use [`SimWorld::reset`].
     pub fn set_state(&mut self, q: &[f64], v: &[f64]) -> Result<()> {
-        self.check_state(q, v)?;
+        check_state(&self.model, q, v)?;
         if self.diverged.is_some() {
             return self.reset(q, v);
         }
@@ -54,7 +32,7 @@ impl SimWorld {
     /// time 0, no pushes, no contacts. Bitwise reproducible: the same `reset` and the
     /// same torques give the same trajectory.
     pub fn reset(&mut self, q: &[f64], v: &[f64]) -> Result<()> {
-        self.check_state(q, v)?;
+        check_state(&self.model, q, v)?;
         let (world, layout, surfaces) = build_world(&self.model, &self.scene, &self.params, &self.gravity)?;
         self.world = world;
         self.layout = layout;
