@@ -86,14 +86,14 @@ build: $(STAMPS)/run-deps $(STAMPS)/mujoco-lib
 
 # ---------------------------------------------------------------- run
 # The main job: train PPO on WallReach-v0 within its default budget
-# (agents/hyperparams/ppo.yml), then evaluate it and the three scripted
-# baselines on EPISODES held-out seeds; the table is printed and the report
-# written to runs/latest/eval.json.
+# (agents/hyperparams/ppo.yml: on MuJoCo), then evaluate it and the scripted
+# baselines on EPISODES held-out seeds on both engines (rapier, MuJoCo); the
+# table is printed and the report written to runs/latest/eval.json.
 EPISODES ?= 100
 run: build
 	$(PY) agents/train.py --algo ppo --env contactgym/WallReach-v0
 	$(PY) agents/evaluate.py --env contactgym/WallReach-v0 --model runs/latest/model.zip \
-	    --episodes $(EPISODES) --out runs/latest/eval.json
+	    --episodes $(EPISODES) --physics rapier,mujoco --out runs/latest/eval.json
 
 bench: build
 	$(VENV)/bin/contactgym bench --seconds $(BENCH_SECONDS)

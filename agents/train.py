@@ -2,9 +2,12 @@
 
     python agents/train.py --algo ppo --env contactgym/WallReach-v0 [--timesteps N]
         [--n-envs K] [--vec subproc|dummy] [--seed S] [--runs-dir runs] [--name NAME]
+        [--physics rapier|mujoco]
 
 Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (the entry of the
-environment id); ``--timesteps`` and ``--n-envs`` override theirs. A run writes,
+environment id); ``--timesteps`` and ``--n-envs`` override theirs. The entry's
+``env_kwargs`` (rl-zoo's key) go to ``gymnasium.make``; ``--physics`` overrides
+their engine. A run writes,
 under ``<runs-dir>/<name>/``:
 
 * ``model.zip`` (the final model) and ``best/best_model.zip`` (best evaluation);
@@ -116,6 +119,7 @@ def train(
     progress: bool = True,
     hyperparams_file: Path | None = None,
     verbose: int = 0,
+    physics: str | None = None,
 ) -> Path:
     """Trains and saves; returns the run directory."""
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
@@ -125,6 +129,9 @@ def train(
     hp = load_hyperparams(algo, env_id, hyperparams_file)
     n_envs = int(n_envs or hp.pop("n_envs", 1))
     hp.pop("n_envs", None)
+    env_kwargs = dict(hp.pop("env_kwargs", None) or {})
+    if physics is not None:
+        env_kwargs["physics"] = physics
     timesteps = int(timesteps or hp.pop("n_timesteps"))
     hp.pop("n_timesteps", None)
     policy = hp.pop("policy", "MlpPolicy")
@@ -138,8 +145,8 @@ def train(
     run = Path(runs_dir) / name
     run.mkdir(parents=True, exist_ok=True)
 
-    venv = make_vec(env_id, n_envs, seed, vec)
-    eval_env = make_vec(env_id, 1, EVAL_CALLBACK_SEED + seed, vec)
+    venv = make_vec(env_id, n_envs, seed, vec, env_kwargs)
+    eval_env = make_vec(env_id, 1, EVAL_CALLBACK_SEED + seed, vec, env_kwargs)
     if normalize:
         from stable_baselines3.common.vec_env import VecNormalize
 
@@ -181,7 +188,7 @@ def train(
     venv.close()
     eval_env.close()
     config = dict(
-        algo=algo, env_id=env_id, timesteps=timesteps, n_envs=n_envs, vec=vec, seed=seed, policy=policy,
+        algo=algo, env_id=env_id, env_kwargs=env_kwargs, timesteps=timesteps, n_envs=n_envs, vec=vec, seed=seed, policy=policy,
         hyperparams=hp, normalize=normalize, wall_time_s=wall, steps_per_s=timesteps / wall,
     )
     (run / "config.json").write_text(json.dumps(config, indent=2))
@@ -189,7 +196,7 @@ def train(
     if latest.is_symlink() or latest.exists():
         latest.unlink()
     os.symlink(name, latest)
-    print(f"trained {algo} on {env_id}: {timesteps} steps in {wall:.0f} s ({timesteps / wall:.0f} steps/s); saved to {run}")
+    print(f"trained {algo} on {env_id} {env_kwargs}: {timesteps} steps in {wall:.0f} s ({timesteps / wall:.0f} steps/s); saved to {run}")
     return run
 
 
@@ -209,11 +216,12 @@ def main(argv=None) -> int:
     p.add_argument("--hyperparams", type=Path, default=None, help="a YAML file instead of hyperparams/<algo>.yml")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("-v", "--verbose", type=int, default=0)
+    p.add_argument("--physics", default=None, help="the engine to train on (default: the hyperparameters' env_kwargs, else rapier)")
     a = p.parse_args(argv)
     try:
         train(
             a.algo, a.env, a.timesteps, a.n_envs, a.vec, a.seed, a.runs_dir, a.name, a.eval_freq, a.eval_episodes,
-            a.checkpoint_freq, not a.no_progress, a.hyperparams, a.verbose,
+            a.checkpoint_freq, not a.no_progress, a.hyperparams, a.verbose, a.physics,
         )
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)

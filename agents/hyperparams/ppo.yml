@@ -2,7 +2,11 @@
 # n_timesteps is the default budget of `agents/train.py` (override with --timesteps).
 contactgym/WallReach-v0:
   n_envs: 2
-  n_timesteps: 36000     # ~13.5 min at ~44 agent steps/s (2 envs) on the 2-core machine
+  n_timesteps: 36000
+  # Trained on MuJoCo (the environments' default stays rapier): its step is several
+  # times cheaper, which fits the main job in its budget; `make run` then evaluates
+  # the agent on both engines (sim-to-sim).
+  env_kwargs: {physics: mujoco}
   policy: PriorMlpPolicy # agents/policies.py: MlpPolicy starting from action_prior
   # Observations normalised by running statistics (agents/train.py): raw, the
   # entries that decide (CoM velocity ~0.1 m/s, hand-to-wall ~1 m) vary by a few

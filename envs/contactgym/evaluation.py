@@ -2,14 +2,20 @@
 
     python agents/evaluate.py [--env contactgym/WallReach-v0] [--model runs/latest/model.zip]
         [--algo ppo] [--episodes 100] [--baselines all|none|a,b] [--workers 2] [--out runs/latest/eval.json]
+        [--physics rapier|mujoco|rapier,mujoco]
 
 (``contactgym eval`` takes the same options; both run :func:`main`.)
 
 Every agent plays the same ``--episodes`` episodes, seeded ``HELD_OUT_SEED + i``
-(never used in training), the trained one deterministically. The JSON report
-(``--out``) is ``{"env_id", "episodes", "seeds", "agents": {name: {"success_rate",
-"ci95" (Wilson score interval), "mean_return", "falls", "contacts_used" (contacts
-made per episode, mean), "mean_length"}}}``; a table is printed.
+(never used in training), the trained one deterministically, on each engine of
+``--physics`` (sim-to-sim: an agent trained on one engine evaluated on both). The
+JSON report (``--out``) is ``{"env_id", "episodes", "seeds", "physics", "agents":
+{name: {"success_rate", "ci95" (Wilson score interval), "mean_return", "falls",
+"contacts_used" (contacts made per episode, mean), "mean_length", "by_physics":
+{engine: the same}}}, "outcomes": {engine: {name: [success per seed]}},
+"agreement": {name: fraction of seeds with the same outcome on both engines}}``
+(the top-level figures are the first engine's; ``agreement`` only with two
+engines); a table is printed.
 """
 
 from __future__ import annotations
@@ -99,29 +105,35 @@ def play(env, policy, seed: int) -> dict:
     )
 
 
-# Worker state: one environment per process, the policies built on first use.
-_W: dict = {"policies": {}}
+# Worker state: one environment per (process, engine), the policies built on first use.
+_W: dict = {"policies": {}, "envs": {}}
 
 
 def _init_worker(env_id: str, model: str | None, algo: str | None) -> None:
-    import gymnasium as gym
-
     import contactgym  # noqa: F401
 
-    _W.update(env=gym.make(env_id), model=model, algo=algo)
+    _W.update(env_id=env_id, model=model, algo=algo)
 
 
-def _play_one(job: tuple[str, int]) -> dict:
-    agent, seed = job
+def _env(physics: str):
+    import gymnasium as gym
+
+    if physics not in _W["envs"]:
+        _W["envs"][physics] = gym.make(_W["env_id"], physics=physics)
+    return _W["envs"][physics]
+
+
+def _play_one(job: tuple[str, int, str]) -> dict:
+    agent, seed, physics = job
     policies = _W["policies"]
     if agent not in policies:
         policies[agent] = ModelPolicy(Path(_W["model"]), _W["algo"]) if agent == "__model__" else baselines.make_baseline(agent)
-    return play(_W["env"], policies[agent], seed)
+    return play(_env(physics), policies[agent], seed)
 
 
-def run_episodes(env_id: str, jobs: list[tuple[str, int]], workers: int, model: Path | None, algo: str | None) -> list[dict]:
-    """Plays every ``(agent, seed)`` job (agent a baseline name, or ``"__model__"``
-    for the saved model) on ``workers`` processes; outcomes in job order."""
+def run_episodes(env_id: str, jobs: list[tuple[str, int, str]], workers: int, model: Path | None, algo: str | None) -> list[dict]:
+    """Plays every ``(agent, seed, physics)`` job (agent a baseline name, or
+    ``"__model__"`` for the saved model) on ``workers`` processes; outcomes in job order."""
     args = (env_id, str(model) if model else None, algo)
     if workers <= 1:
         _init_worker(*args)
@@ -145,29 +157,57 @@ def summarize(outcomes: list[dict]) -> dict:
 
 
 def format_table(report: dict) -> str:
-    rows = [f"{report['env_id']}: {report['episodes']} held-out episodes (seeds {report['seeds'][0]}..{report['seeds'][-1]})"]
-    rows.append(f"{'agent':<20} {'success':>8} {'95% CI':>15} {'return':>8} {'falls':>6} {'contacts':>9} {'length':>7}")
-    for name, r in report["agents"].items():
-        ci = f"[{r['ci95'][0]:.2f}, {r['ci95'][1]:.2f}]"
-        rows.append(
-            f"{name:<20} {r['success_rate']:>8.2f} {ci:>15} {r['mean_return']:>8.2f} {r['falls']:>6d} "
-            f"{r['contacts_used']:>9.2f} {r['mean_length']:>7.1f}"
-        )
+    engines = report["physics"]
+    rows = [f"{report['env_id']}: {report['episodes']} held-out episodes (seeds {report['seeds'][0]}..{report['seeds'][-1]}), "
+            f"physics: {', '.join(engines)}"]
+    head = f"{'agent':<20} {'physics':<8} {'success':>8} {'95% CI':>15} {'return':>8} {'falls':>6} {'contacts':>9} {'length':>7}"
+    if len(engines) > 1:
+        head += f" {'same outcome':>13}"
+    rows.append(head)
+    for name, agent in report["agents"].items():
+        for engine in engines:
+            r = agent["by_physics"][engine]
+            ci = f"[{r['ci95'][0]:.2f}, {r['ci95'][1]:.2f}]"
+            row = (f"{name:<20} {engine:<8} {r['success_rate']:>8.2f} {ci:>15} {r['mean_return']:>8.2f} {r['falls']:>6d} "
+                   f"{r['contacts_used']:>9.2f} {r['mean_length']:>7.1f}")
+            if len(engines) > 1 and engine == engines[0]:
+                row += f" {report['agreement'][name]:>13.2f}"
+            rows.append(row)
     return "\n".join(rows)
 
 
 def evaluate(
-    env_id: str, model: Path | None, algo: str | None, episodes: int, baseline_names: list[str], workers: int, out: Path | None
+    env_id: str, model: Path | None, algo: str | None, episodes: int, baseline_names: list[str], workers: int, out: Path | None,
+    physics: list[str] | tuple[str, ...] = ("rapier",),
 ) -> dict:
+    """Plays the model (if any) and the baselines on ``episodes`` held-out seeds on
+    every engine of ``physics``. Per agent, ``report["agents"][name]`` holds the first
+    engine's summary and ``by_physics`` every engine's; ``outcomes`` the per-episode
+    successes (per engine, per agent); with two engines, ``agreement[name]`` is the
+    fraction of seeds whose episode ends the same way (success or not) on both."""
+    physics = list(physics)
     seeds = [HELD_OUT_SEED + i for i in range(episodes)]
-    report = {"env_id": env_id, "episodes": episodes, "seeds": seeds, "agents": {}}
+    report = {"env_id": env_id, "episodes": episodes, "seeds": seeds, "physics": physics, "agents": {}, "outcomes": {}}
     agents = (["__model__"] if model else []) + list(baseline_names)
     t = time.perf_counter()
-    jobs = [(agent, s) for agent in agents for s in seeds]
+    jobs = [(agent, s, engine) for engine in physics for agent in agents for s in seeds]
     outcomes = run_episodes(env_id, jobs, workers, model, algo)
-    for k, agent in enumerate(agents):
-        label = algo if agent == "__model__" else agent
-        report["agents"][label] = summarize(outcomes[k * episodes:(k + 1) * episodes])
+    n_agents = len(agents)
+    for e, engine in enumerate(physics):
+        report["outcomes"][engine] = {}
+        for k, agent in enumerate(agents):
+            label = algo if agent == "__model__" else agent
+            chunk = outcomes[(e * n_agents + k) * episodes:(e * n_agents + k + 1) * episodes]
+            summary = summarize(chunk)
+            entry = report["agents"].setdefault(label, {**summary, "by_physics": {}})
+            entry["by_physics"][engine] = summary
+            report["outcomes"][engine][label] = [int(o["success"]) for o in chunk]
+    if len(physics) > 1:
+        a, b = physics[0], physics[1]
+        report["agreement"] = {
+            label: sum(x == y for x, y in zip(report["outcomes"][a][label], report["outcomes"][b][label])) / episodes
+            for label in report["agents"]
+        }
     report["wall_time_s"] = time.perf_counter() - t
     if out:
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -191,6 +231,8 @@ def main(argv=None) -> int:
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--baselines", default="all", help="all, none, or a comma-separated list")
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--physics", default="rapier",
+                   help="the engine(s) to evaluate on, comma-separated: rapier, mujoco or rapier,mujoco (sim-to-sim)")
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     if a.episodes < 1:
@@ -201,13 +243,20 @@ def main(argv=None) -> int:
         if n not in baselines.BASELINES:
             print(f"error: unknown baseline {n!r}; expected one of {', '.join(baselines.BASELINES)}", file=sys.stderr)
             return 2
+    from contactgym.envs.base import PHYSICS_DT
+
+    engines = a.physics.split(",")
+    for e in engines:
+        if e not in PHYSICS_DT:
+            print(f"error: unknown physics engine {e!r}; expected one of {', '.join(PHYSICS_DT)}", file=sys.stderr)
+            return 2
     algo = a.algo
     if a.model is not None:
         if not a.model.is_file():
             print(f"error: model {a.model} not found", file=sys.stderr)
             return 2
         algo = algo or algo_of(a.model) or "ppo"
-    report = evaluate(a.env, a.model, algo, a.episodes, names, a.workers, a.out)
+    report = evaluate(a.env, a.model, algo, a.episodes, names, a.workers, a.out, physics=engines)
     print(format_table(report))
     if a.out:
         print(f"report written to {a.out}")

@@ -43,6 +43,9 @@ def contact_slot(name: str) -> int | None:
 PHASES = {"idle": 0.0, "approach": 1.0, "normal": 2.0, "contact": 3.0}
 #: Bound of every observation entry (values are clipped to it).
 OBS_BOUND = 10.0
+#: Default physics step per engine, s (``physics_dt=None``). rapier: 5 ms, two steps
+#: per 10 ms control tick. MuJoCo: PLACEHOLDER_MJ.
+PHYSICS_DT = {"rapier": 0.005, "mujoco": 0.005}
 
 class ContactEnv(gym.Env):
     """Base class; see the module docstring.
@@ -97,7 +100,7 @@ class ContactEnv(gym.Env):
         self,
         decision_hz: float = 10.0,
         control_dt: float = 0.01,
-        physics_dt: float = 0.005,
+        physics_dt: float | None = None,
         time_limit: float = 4.0,
         timing: bool = False,
         render_mode: str | None = None,
@@ -110,6 +113,10 @@ class ContactEnv(gym.Env):
         ticks = (1.0 / decision_hz) / control_dt
         if abs(ticks - round(ticks)) > 1e-6 or round(ticks) < 1:
             raise ValueError(f"1 / decision_hz = {1.0 / decision_hz} s must be a multiple of control_dt = {control_dt} s")
+        if physics not in PHYSICS_DT:
+            raise ValueError(f"unknown physics engine {physics!r} (choices: {', '.join(PHYSICS_DT)})")
+        if physics_dt is None:
+            physics_dt = PHYSICS_DT[physics]
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self._init_kwargs = dict(

@@ -109,7 +109,7 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
 /// constraint (30) as the first level), its torques played by rapier. ``compare_tangent``
 /// (with ``"gauss"``): every tick also solves the tangent stack on the same state and
 /// records the largest joint-torque and acceleration differences in ``records()["tau_gap"]``
-/// (N m) and ``["qdd_gap"]``. ``physics``: the engine, ``"rapier"`` (default).
+/// (N m) and ``["qdd_gap"]``. ``physics``: the engine, ``"rapier"`` (default) or ``"mujoco"``.
 #[pyclass(name = "Episode", module = "contactgym._core")]
 pub struct PyEpisode {
     pub(crate) ep: Episode,
