@@ -24,6 +24,7 @@ SHELL := /bin/bash
 PYTHON  ?= python3
 VENV    := .venv
 PY      := $(VENV)/bin/python
+PKG     := envs/contactgym
 STAMPS  := $(VENV)/.stamps
 
 # Keep in step with pyproject.toml ([build-system], dependencies, the `test` extra).
@@ -79,10 +80,17 @@ mujoco-lib: $(STAMPS)/mujoco-lib
 
 # ---------------------------------------------------------------- build
 # Always handed to maturin: cargo decides what is out of date.
-# The rustc arguments after `--` apply to the extension crate only: its rpath finds
-# libmujoco.so.3.17.0 without LD_LIBRARY_PATH.
+# The rustc arguments after `--` apply to the extension crate only: its run path
+# finds libmujoco.so.3.17.0 without LD_LIBRARY_PATH, in the package's _mujoco/ (a link
+# to the wheel's library) and, if that is missing, in _mujoco_stub/: the project's
+# stand-in (rust/mujoco-stub), with which the extension loads, rapier works and the
+# MuJoCo engine says what to install.
 build: $(STAMPS)/run-deps $(STAMPS)/mujoco-lib
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release -- -C link-arg=-Wl,-rpath,$(MUJOCO_LIB)
+	cargo build --release -p contactgym-mujoco-stub
+	mkdir -p $(PKG)/_mujoco $(PKG)/_mujoco_stub
+	ln -sf $(MUJOCO_LIB)/libmujoco.so.3.17.0 $(PKG)/_mujoco/libmujoco.so.3.17.0
+	cp "$${CARGO_TARGET_DIR:-target}/release/libcontactgym_mujoco_stub.so" $(PKG)/_mujoco_stub/libmujoco.so.3.17.0
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release -- -C 'link-arg=-Wl,-rpath,$$ORIGIN/_mujoco:$$ORIGIN/_mujoco_stub'
 
 # ---------------------------------------------------------------- run
 # The main job: train PPO on WallReach-v0 within its default budget
@@ -106,5 +114,5 @@ test: $(STAMPS)/test-deps build
 # ---------------------------------------------------------------- clean
 clean:
 	cargo clean
-	rm -rf $(VENV) envs/contactgym/_core*.so
+	rm -rf $(VENV) $(PKG)/_core*.so $(PKG)/_mujoco $(PKG)/_mujoco_stub
 	find envs tests -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -25,6 +25,24 @@ use crate::error::{Result, SimError};
 use crate::params::SimParams;
 use crate::scene::Scene;
 
+/// The loaded libmujoco is the version the bindings were written for. Version 0 is the
+/// project's stand-in (`rust/mujoco-stub`), which the Python extension loads when the
+/// real library is not installed.
+pub fn check_library() -> Result<()> {
+    let expected = mujoco_rs::mujoco_c::mjVERSION_HEADER;
+    // SAFETY: `mj_version` only returns a constant of the loaded library.
+    let linked = unsafe { mujoco_rs::mujoco_c::mj_version() } as u32;
+    match linked {
+        v if v == expected => Ok(()),
+        0 => Err(SimError::Model(
+            "MuJoCo is not installed: libmujoco.so.3.17.0 was not found. Install it with `pip install mujoco==3.17.0` \
+             (the wheel ships it), then rebuild with `make build`; the rapier engine works without it"
+                .into(),
+        )),
+        v => Err(SimError::Model(format!("libmujoco is version {v}, the bindings need {expected} (pip install mujoco==3.17.0)"))),
+    }
+}
+
 /// Compiles an MJCF document; MuJoCo's message (which names the element) becomes
 /// [`SimError::Model`]. A loaded libmujoco of another version than the bindings' is an
 /// error too (mujoco-rs would panic on it).
@@ -33,16 +51,11 @@ use crate::scene::Scene;
 /// crate, so that MuJoCo writes no `MUJOCO_LOG.TXT` into the working directory; the
 /// worlds report what matters as [`SimError`]s.
 pub fn load(xml: &str) -> Result<MjModel> {
+    check_library()?;
     static LOG_HOOK: std::sync::Once = std::sync::Once::new();
     // SAFETY: no MuJoCo model exists before the first `load`, so no other thread uses
     // MuJoCo while the hook is installed; `Once` makes the other callers wait.
     LOG_HOOK.call_once(|| unsafe { mujoco_rs::logging::install_logging_hook() });
-    let expected = mujoco_rs::mujoco_c::mjVERSION_HEADER;
-    // SAFETY: `mj_version` only returns a constant of the loaded library.
-    let linked = unsafe { mujoco_rs::mujoco_c::mj_version() } as u32;
-    if linked != expected {
-        return Err(SimError::Model(format!("libmujoco is version {linked}, the bindings need {expected} (mujoco==3.17.0)")));
-    }
     MjModel::from_xml_string(xml).map_err(|e| SimError::Model(format!("MuJoCo rejected the generated MJCF: {e}")))
 }
 
