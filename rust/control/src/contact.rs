@@ -106,6 +106,7 @@ impl ContactSpec {
         Vector6::new(g.x, g.y, g.z, n.x, n.y, n.z)
     }
 
+    /// Checks every value; names the contact and the field.
     pub(crate) fn validate(&self) -> crate::error::Result<()> {
         let bad = |reason: &str| crate::error::ControlError::InvalidValue { name: format!("contact '{}'", self.name), reason: reason.into() };
         if !(self.mu.is_finite() && self.mu >= 0.0) {
@@ -113,6 +114,9 @@ impl ContactSpec {
         }
         if self.generators < 3 && self.mu > 0.0 {
             return Err(bad("a friction cone needs at least 3 generators"));
+        }
+        if self.generators > MAX_GENERATORS_PER_VERTEX {
+            return Err(bad(&format!("generators = {} exceeds {MAX_GENERATORS_PER_VERTEX} per vertex", self.generators)));
         }
         if self.vertices.is_empty() || self.vertices.iter().any(|v| !v.iter().all(|x| x.is_finite())) {
             return Err(bad("vertices must be finite and non-empty"));
@@ -126,6 +130,11 @@ impl ContactSpec {
         Ok(())
     }
 }
+
+/// The most friction-cone generators a contact vertex may have: the polyhedral cone
+/// approaches the circular one long before (16 edges: within 2 % of it), and each one
+/// is a variable of every tick's QP.
+pub const MAX_GENERATORS_PER_VERTEX: usize = 64;
 
 /// Phase of a contact's force ramp.
 #[derive(Clone, Copy, Debug, PartialEq)]

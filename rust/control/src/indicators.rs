@@ -78,7 +78,11 @@ impl Robustness {
     /// Updates the cached facets if the generator wrenches moved by more than
     /// [`FACET_REFRESH`], then returns the criterion for `psi_base` (the base
     /// wrench in base axes) with the base at `base`.
+    /// NaN (not computed) with more than [`crate::cone::MAX_GENERATORS`] generators.
     pub fn evaluate(&mut self, generators: &[Vector6<f64>], base: &Se3, psi_base: &Vector6<f64>, length: f64) -> f64 {
+        if generators.len() > crate::cone::MAX_GENERATORS {
+            return f64::NAN;
+        }
         let moved = self.key.len() != generators.len()
             || self.length != length
             || self.key.iter().zip(generators).any(|(a, b)| (a - b).norm() > FACET_REFRESH * (1.0 + b.norm()));

@@ -185,12 +185,17 @@ impl OptionRunner {
         // Ids are never reused, not even those of a start that failed.
         let id = self.next_id;
         self.next_id += 1;
+        if !(timeout > 0.0) {
+            return Err(ControlError::InvalidValue { name: "timeout".into(), reason: format!("{timeout} must be > 0 (inf: never)") });
+        }
         let name = format!("option{id}");
         let model = ctrl.model.clone();
         let frame = |n: &str| model.frame_id(n).map_err(ControlError::from);
         let mut path = None;
         let task = match &kind {
-            OptionKind::Reach { frame: f, target, approach, .. } => {
+            OptionKind::Reach { frame: f, target, approach, contact } => {
+                // The contact made on the touch is checked now, not when it is added.
+                contact.validate()?;
                 finite("reach target", target.trans.as_slice())?;
                 finite("reach target", target.rot.as_slice())?;
                 if !(approach.is_finite() && *approach >= 0.0) {

@@ -283,3 +283,41 @@ fn joint_overrunning_its_limit_is_infeasible_at_the_limits_level_and_recovers() 
     }
     assert!(v.amax() < 1e-6, "standing still after recovery: |v| = {}", v.amax());
 }
+
+/// Found by fuzzing the Python `Controller` (tests/test_controller_fuzz.py): a contact
+/// of 40 vertices (160 generators with the feet's 32) panicked in the robustness
+/// criterion's cone code ("at most 128 generators"), 1000 generators per vertex made a
+/// tick take minutes, and a NaN option timeout was accepted (it never times out).
+#[test]
+fn generator_counts_and_timeouts_are_bounded() {
+    let model = humanoid();
+    let q = standing_configuration(&model);
+    let v = DVector::zeros(model.nv);
+    let pad = model.frame_id("r_gripper_pad").unwrap();
+    let mut ctrl = standing_controller(&model, &q);
+    let mut many = ContactSpec::rectangle("pad", pad, Se3::identity(), 0.05, 0.05, 0.7);
+    many.generators = contactgym_control::contact::MAX_GENERATORS_PER_VERTEX + 1;
+    assert_invalid(ctrl.add_contact(many), "contact 'pad'");
+
+    let mut ring = ContactSpec::rectangle("pad", pad, Se3::identity(), 0.05, 0.05, 0.7);
+    ring.vertices = (0..40).map(|k| {
+        let a = std::f64::consts::TAU * k as f64 / 40.0;
+        Vector3::new(0.02 * a.cos(), 0.02 * a.sin(), 0.0)
+    }).collect();
+    ctrl.add_established_contact(ring).unwrap();
+    let out = ctrl.compute(q.as_slice(), v.as_slice()).expect("valid input");
+    assert!(out.robustness.is_nan(), "more generators than the cone code takes: not computed, got {}", out.robustness);
+    assert!(out.tau.iter().all(|x| x.is_finite()));
+
+    let mut sup = contactgym_control::Supervisor::new(standing_controller(&model, &q));
+    for timeout in [f64::NAN, 0.0, -1.0] {
+        let r = sup.start_option(contactgym_control::OptionKind::MoveCom { target: Vector3::new(0.0, 0.0, 0.75) }, 10, timeout);
+        assert_invalid(r.map(|_| ()), "timeout");
+    }
+    assert!(sup.start_option(contactgym_control::OptionKind::MoveCom { target: Vector3::new(0.0, 0.0, 0.75) }, 10, f64::INFINITY).is_ok());
+    // A reach's contact (made on the touch) with a NaN friction coefficient.
+    let contact = ContactSpec::rectangle("r_hand", pad, Se3::identity(), 0.05, 0.05, f64::NAN);
+    let target = Se3::new(Matrix3::identity(), Vector3::new(0.4, -0.3, 1.0));
+    let reach = contactgym_control::OptionKind::Reach { frame: "r_gripper_pad".into(), target, approach: 0.1, contact };
+    assert_invalid(sup.start_option(reach, 20, 3.0).map(|_| ()), "contact 'r_hand'");
+}

@@ -50,6 +50,9 @@ pub enum HqpError {
     /// The damping vector does not have one entry per level.
     #[error("damping has {found} entries but the hierarchy has {levels} levels")]
     DampingLength { levels: usize, found: usize },
+    /// A tolerance option is negative or not finite.
+    #[error("option {name} = {value} must be finite and >= 0")]
+    InvalidTolerance { name: &'static str, value: f64 },
     /// A damping factor is negative or not finite.
     #[error("level {level}: damping {value} must be finite and >= 0")]
     InvalidDamping { level: usize, value: f64 },

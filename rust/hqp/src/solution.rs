@@ -141,8 +141,18 @@ impl Options {
         self.damping.get(k).copied().unwrap_or(0.0)
     }
 
-    /// Checks the damping vector against a hierarchy of `levels` levels.
+    /// Checks the tolerances (finite, `>= 0`) and the damping vector against a
+    /// hierarchy of `levels` levels.
     pub fn validate(&self, levels: usize) -> Result<(), crate::HqpError> {
+        for (name, value) in [
+            ("rank_tolerance", self.rank_tolerance),
+            ("tolerance", self.tolerance),
+            ("fixed_slack_tolerance", self.fixed_slack_tolerance),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(crate::HqpError::InvalidTolerance { name, value });
+            }
+        }
         if !self.damping.is_empty() && self.damping.len() != levels {
             return Err(crate::HqpError::DampingLength {
                 levels,

@@ -119,3 +119,23 @@ fn extreme_magnitudes_do_not_panic() {
         }
     }
 }
+
+#[test]
+fn bad_tolerances_are_rejected() {
+    // A NaN tolerance made every sign test false and was accepted without a word.
+    let h = Hierarchy::new(3, two_levels()).unwrap();
+    for value in [f64::NAN, -1e-9, f64::INFINITY] {
+        for (name, options) in [
+            ("rank_tolerance", Options { rank_tolerance: value, ..Options::default() }),
+            ("tolerance", Options { tolerance: value, ..Options::default() }),
+            ("fixed_slack_tolerance", Options { fixed_slack_tolerance: value, ..Options::default() }),
+        ] {
+            let e = solve(&h, Backend::ActiveSet, &options).unwrap_err();
+            assert!(matches!(e, HqpError::InvalidTolerance { name: n, .. } if n == name), "{e:?}");
+            assert!(e.to_string().contains(name), "{e}");
+            assert!(matches!(solve(&h, Backend::Clarabel, &options), Err(HqpError::InvalidTolerance { .. })));
+        }
+    }
+    let zero = Options { tolerance: 0.0, rank_tolerance: 0.0, ..Options::default() };
+    assert_eq!(solve(&h, Backend::ActiveSet, &zero).unwrap().status, Status::Optimal);
+}

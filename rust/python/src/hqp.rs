@@ -41,9 +41,13 @@ fn hierarchy(levels: &Bound<'_, PyAny>) -> PyResult<Hierarchy> {
         let parts = item
             .cast::<PySequence>()
             .map_err(|_| PyValueError::new_err(format!("level {k}: expected (A, lb, ub) or (A, b)")))?;
+        let len = parts.len()?;
+        if len == 0 {
+            return Err(PyValueError::new_err(format!("level {k}: expected (A, lb, ub) or (A, b), got an empty sequence")));
+        }
         let a = matrix(&parts.get_item(0)?, k)?;
         n.get_or_insert(a.ncols());
-        let level = match parts.len()? {
+        let level = match len {
             2 => Level::equality(a, DVector::from_vec(vector(&parts.get_item(1)?, &format!("level {k}: b"))?)),
             3 => Level::new(
                 a,
