@@ -9,7 +9,11 @@ One module per subcommand, each with ``add_parser(sub)`` (its options) and
 * ``contactgym eval ...``: a saved agent and the baselines on held-out seeds
   (:mod:`contactgym.cli.eval`);
 * ``contactgym demo ...``: one episode written as a video (:mod:`contactgym.cli.demo`);
-* ``contactgym report ...``: the papers' experiments (:mod:`contactgym.cli.report`).
+* ``contactgym report ...``: the papers' experiments (:mod:`contactgym.cli.report`);
+* ``contactgym soak ...``: random valid actions on every environment, invariants
+  asserted (:mod:`contactgym.cli.soak`);
+* ``contactgym longrun ...``: hours of standing under small pushes, drift bounds
+  asserted (:mod:`contactgym.cli.longrun`).
 
 A :class:`~contactgym.cli._common.CliError` is printed as one line on stderr,
 exit status 2.
@@ -22,12 +26,12 @@ import sys
 from typing import Sequence
 
 import contactgym
-from contactgym.cli import bench, demo, info, report
+from contactgym.cli import bench, demo, info, longrun, report, soak
 from contactgym.cli import eval as eval_
 from contactgym.cli._common import CliError
 
 #: The subcommands, in the order ``contactgym --help`` lists them.
-COMMANDS = (info, bench, eval_, demo, report)
+COMMANDS = (info, bench, eval_, demo, report, soak, longrun)
 
 
 def build_parser() -> argparse.ArgumentParser:
