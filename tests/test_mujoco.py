@@ -110,7 +110,7 @@ def test_instability_ends_the_episode_as_diverged_and_reset_works(model, bias):
 
 def test_wall_outcomes_agree_between_the_engines():
     report = evaluation.evaluate(
-        "contactgym/WallReach-v0", None, None, 20, ["reach_immediately", "never_reach"], 1, None, physics=["rapier", "mujoco"]
+        "contactgym/WallReach-v0", None, None, 20, ["reach_immediately", "never_reach"], 2, None, physics=["rapier", "mujoco"]
     )
     print(evaluation.format_table(report))
     for name, agent in report["agents"].items():

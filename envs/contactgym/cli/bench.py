@@ -12,9 +12,10 @@ stored corpus of controller-shaped hierarchies (``rust/hqp/benches/data`` in
 the repository, or ``$CONTACTGYM_HQP_CORPUS``); the ``controller`` suite times
 the whole control tick (``controller.tick``) on the reference stacks (a)
 (humanoid) and (b) (talos_reduced); ``closed_loop`` the standing robot under
-the controller in rapier (``closed_loop.standing``, with ``rtf``, the real-time
-factor) and ``envs`` one agent step of each environment (``env.step``, with
-``per_s``, agent steps per second on one core, and ``rtf``); see
+the controller (``closed_loop.standing``, with ``rtf``, the real-time factor)
+and ``envs`` one agent step of each environment (``env.step``, with ``per_s``,
+agent steps per second on one core, and ``rtf``), both on each physics engine
+side by side (``size.physics``: rapier, mujoco); see
 :mod:`contactgym.bench_envs`.
 """
 
@@ -192,7 +193,7 @@ def add_parser(sub) -> None:
         "--suites",
         default=",".join(SUITES),
         help="comma-separated benchmark suites: dynamics (per model), hqp (the stored corpus), "
-        "controller (the whole tick on stacks (a) and (b)), closed_loop (standing in rapier), "
+        "controller (the whole tick on stacks (a) and (b)), closed_loop (standing, on each engine), "
         "envs (one agent step of each environment); default: all",
     )
     bench.set_defaults(func=run)
