@@ -1,5 +1,5 @@
 """The long run (``contactgym longrun``, :mod:`contactgym.longrun`), short: 20 s of
-simulated standing under random pushes every 3-5 s keeps the CoM error, the foot
+simulated standing under random pushes every 3-5 s, on each physics engine, keeps the CoM error, the foot
 slip and the contact-force drift within the bounds of ``longrun.BOUNDS`` (it raises
 otherwise). The long version (one hour) is in the README."""
 
@@ -11,8 +11,9 @@ import pytest
 from contactgym.longrun import BOUNDS, long_run
 
 
-def test_standing_under_pushes_stays_within_the_bounds():
-    report = long_run(20.0, seed=1)
+@pytest.mark.parametrize("physics", ["rapier", "mujoco"])
+def test_standing_under_pushes_stays_within_the_bounds(physics):
+    report = long_run(20.0, seed=1, physics=physics)
     assert report.pushes >= 4
     for key, bound in BOUNDS.items():
         assert 0.0 <= report.worst[key] <= bound, key
