@@ -131,15 +131,21 @@ def _play_one(job: tuple[str, int, str]) -> dict:
     return play(_env(physics), policies[agent], seed)
 
 
-def run_episodes(env_id: str, jobs: list[tuple[str, int, str]], workers: int, model: Path | None, algo: str | None) -> list[dict]:
+def run_episodes(
+    env_id: str, jobs: list[tuple[str, int, str]], workers: int, model: Path | None, algo: str | None, progress: bool = True
+) -> list[dict]:
     """Plays every ``(agent, seed, physics)`` job (agent a baseline name, or
-    ``"__model__"`` for the saved model) on ``workers`` processes; outcomes in job order."""
+    ``"__model__"`` for the saved model) on ``workers`` processes; outcomes in job
+    order. ``progress``: a progress bar of the episodes on a terminal."""
+    from tqdm import tqdm
+
     args = (env_id, str(model) if model else None, algo)
+    bar = dict(total=len(jobs), desc="episodes", unit="ep", disable=None if progress else True)
     if workers <= 1:
         _init_worker(*args)
-        return [_play_one(j) for j in jobs]
+        return [_play_one(j) for j in tqdm(jobs, **bar)]
     with mp.get_context("spawn").Pool(workers, initializer=_init_worker, initargs=args) as pool:
-        return pool.map(_play_one, jobs, chunksize=1)
+        return list(tqdm(pool.imap(_play_one, jobs, chunksize=1), **bar))
 
 
 def summarize(outcomes: list[dict]) -> dict:
