@@ -1,12 +1,12 @@
 """The common part of the contactgym environments: one agent step is one
-decision; between decisions the closed loop (rapier world + whole-body
+decision; between decisions the closed loop (physics world, rapier or MuJoCo, + whole-body
 controller, :class:`contactgym.Episode`) runs many control ticks in Rust with
 the GIL released. Subclasses choose the scene, the disturbance, the actions and
 the reward; this class assembles the observation, the ``info`` diagnostics, the
 termination tests and the bookkeeping of the hands' options.
 
 Rates: the decision rate is ``decision_hz`` (10 Hz by default). The closed loop
-runs at ``control_dt`` = 10 ms with ``physics_dt`` = 5 ms (two rapier steps per
+runs at ``control_dt`` = 10 ms with ``physics_dt`` = 5 ms (two physics steps per
 tick, torques held): about 10x faster than the simulator's validated 2 ms / 1 ms
 default, at the price of a coarser controller/simulator agreement (reported in
 ``info["consistency"]``). The joints have a rotor inertia (armature, the same in
@@ -44,14 +44,16 @@ PHASES = {"idle": 0.0, "approach": 1.0, "normal": 2.0, "contact": 3.0}
 #: Bound of every observation entry (values are clipped to it).
 OBS_BOUND = 10.0
 #: Default physics step per engine, s (``physics_dt=None``). rapier: 5 ms, two steps
-#: per 10 ms control tick. MuJoCo: PLACEHOLDER_MJ.
+#: per 10 ms control tick. MuJoCo: the same 5 ms, so that the engines are compared at
+#: one step (at 2.5 ms the wall outcomes are no closer: see the README).
 PHYSICS_DT = {"rapier": 0.005, "mujoco": 0.005}
 
 class ContactEnv(gym.Env):
     """Base class; see the module docstring.
 
-    ``physics`` names the engine that simulates the robot (``"rapier"``, the default);
-    an unknown name is a ``ValueError`` listing the choices.
+    ``physics`` names the engine that simulates the robot (``"rapier"``, the default,
+    or ``"mujoco"``); an unknown name is a ``ValueError`` listing the choices.
+    ``physics_dt=None`` takes the engine's default step (:data:`PHYSICS_DT`).
 
     ``info`` holds deterministic diagnostics only (the same seed and actions give
     the same ``info``, which the environment checkers require); with
