@@ -51,6 +51,32 @@ def test_standing_carries_the_weight(model):
     assert r.level_names[0].startswith("dynamics")
 
 
+def test_hierarchy_is_the_tick_problem(model):
+    """``Controller.hierarchy()`` is the problem the last tick solved: solved again
+    (native, cold) it gives the tick's accelerations and slacks, and the clarabel
+    cascade agrees on its slacks (its optimum is unique here: the damping level fixes
+    every acceleration and the least-norm split of the forces is strictly convex)."""
+    from contactgym import hqp
+
+    q, v = standing_state(model)
+    ctrl = standing_controller(model, q)
+    ctrl.add_task(PoseTask("l_hand", "l_gripper_pad", [0.3, 0.3, 1.0], priority=20, kp=60.0, mask=[True, True, True, False, False, False]))
+    r = ctrl.compute(q, v + 0.1)
+    levels = ctrl.hierarchy()
+    assert len(levels) == len(r.level_names)
+    for a, lb, ub in levels:
+        assert a.shape == (lb.shape[0], model.nv + 32) and lb.shape == ub.shape
+    nat = hqp.solve(levels)
+    ref = hqp.solve(levels, solver="clarabel")
+    assert nat.status == "optimal" and ref.status == "optimal"
+    np.testing.assert_allclose(nat.x[: model.nv], r.ddq, rtol=0, atol=1e-9 * (1 + np.abs(r.ddq).max()))
+    np.testing.assert_allclose([np.linalg.norm(s) for s in nat.slacks], r.slacks, rtol=0, atol=1e-9)
+    np.testing.assert_allclose([np.linalg.norm(s) for s in ref.slacks], r.slacks, rtol=0, atol=1e-6 * (1 + max(r.slacks)))
+    # Copies: editing them leaves the controller's next tick unchanged.
+    levels[0][0][:] = 0.0
+    assert ctrl.hierarchy()[0][0].any()
+
+
 def test_infeasible_stack_names_the_level_and_recovers(model):
     q, v = standing_state(model)
     ctrl = standing_controller(model, q)

@@ -4,7 +4,8 @@
 //! (`Episode.controller`): both are a handle on a Rust `Supervisor`.
 
 use contactgym_control::{ControlOutput, ControlStatus, Controller, ControllerParams, OptionEvent, OptionPhase, Supervisor, TaskReference};
-use numpy::{PyArray1, PyArray2};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -314,6 +315,26 @@ impl PyController {
     #[getter]
     fn output(&self, py: Python<'_>) -> PyResult<PyControlResult> {
         self.with(py, |s| Ok(PyControlResult { out: s.controller.output().clone() }))
+    }
+
+    /// The hierarchy the last tick solved, in the form :func:`contactgym.hqp.solve`
+    /// takes: a list of levels ``(A, lb, ub)``, highest priority first (names in
+    /// ``output.level_names``), in the variables ``(qdd, lambda)``. With the
+    /// ``"gauss"`` formulation of an episode this is the tangent stack's hierarchy,
+    /// written only when ``compare_tangent`` solves it. Copies: editing them changes
+    /// nothing in the controller.
+    fn hierarchy<'py>(&self, py: Python<'py>) -> PyResult<Vec<(Bound<'py, PyArray2<f64>>, Vec1<'py>, Vec1<'py>)>> {
+        self.with(py, |s| {
+            let h = s.controller.hierarchy();
+            Ok(h
+                .levels
+                .iter()
+                .map(|l| {
+                    let a = Array2::from_shape_fn((l.rows(), h.n), |(i, j)| l.a[(i, j)]).into_pyarray(py);
+                    (a, PyArray1::from_slice(py, l.lb.as_slice()), PyArray1::from_slice(py, l.ub.as_slice()))
+                })
+                .collect())
+        })
     }
 
     #[getter]
