@@ -73,6 +73,23 @@ def test_bench_json_schema_and_positive_numbers():
     assert jac["size"]["frames"] == len(model.frame_names)
 
 
+def test_bench_ticks_suite():
+    """``--suites ticks``: every controller tick of whole WallReach episodes (the
+    settling after each reset included), one record per engine, with its maximum."""
+    proc = cli("bench", "--json", "--suites", "ticks", "--episodes", "1")
+    results = json.loads(proc.stdout)["results"]
+    assert [r["size"]["physics"] for r in results] == ["rapier", "mujoco"]
+    for r in results:
+        assert r["name"] == "controller.episode_ticks" and r["model"] == "humanoid", r
+        assert r["size"]["episodes"] == 1 and r["size"]["policy"] == "capture_point", r
+        # 0.3 s of settling at 10 ms and at least one decision of 10 ticks.
+        assert r["n"] == r["size"]["ticks"] >= 40, r
+        assert 0 < r["median_us"] <= r["p99_us"] <= r["max_us"], r
+        assert 0.0 <= r["size"]["over_2ms"] <= 1.0 and r["size"]["max_iterations"] >= 0, r
+    proc = cli("bench", "--suites", "ticks", "--episodes", "0", check=False)
+    assert proc.returncode == 2 and "--episodes" in proc.stderr
+
+
 def test_bench_table_and_model_by_path():
     proc = cli("bench", "--seconds", "0.02", "--models", str(HUMANOID), "--suites", "dynamics")
     for name in DYNAMICS:

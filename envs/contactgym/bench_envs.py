@@ -13,7 +13,11 @@
   :mod:`contactgym.baselines`: capture point (late reaches: falls and many
   active-set changes per tick, the controller's worst case) and
   reach-immediately (the catch the trained agent makes); Swing and Armchair by
-  "wait" (never-reach: action 0 waits in every environment).
+  "wait" (never-reach: action 0 waits in every environment);
+* ``controller.episode_ticks`` (suite ``ticks``): every controller tick of ``episodes``
+  WallReach episodes on the held-out seeds, played by the capture-point policy
+  (its late reaches are the controller's worst case), the settling ticks after
+  each reset included; mean, median, p99 and max, on each engine.
 """
 
 from __future__ import annotations
@@ -99,4 +103,41 @@ def bench_envs(seconds: float) -> list[dict]:
                     actions=int(env.action_space.n), episodes=seed, policy=policy_name, physics=engine)
         out.append(_stats("env.step", env_id, size, samples, per_s=per_s, rtf=per_s / hz))
         env.close()
+    return out
+
+
+def bench_ticks(episodes: int, progress: bool = True) -> list[dict]:
+    """The ``controller.episode_ticks`` records: the controller's own time per tick
+    (``records()["tick_time_us"]``, the physics excluded) over ``episodes``
+    WallReach episodes per engine, seeds ``HELD_OUT_SEED + i`` of the evaluation,
+    with the capture-point policy. ``size`` counts the ticks, the share of ticks
+    over 2 ms, and the largest number of active-set changes in a tick."""
+    import gymnasium as gym
+    from tqdm import tqdm
+
+    import contactgym  # noqa: F401
+    from contactgym.evaluation import HELD_OUT_SEED
+
+    if not (isinstance(episodes, int) and episodes >= 1):
+        raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
+    out = []
+    for engine in ENGINES:
+        env = gym.make("contactgym/WallReach-v0", physics=engine)
+        policy = CapturePoint()
+        ticks, iterations = [], []
+        for i in tqdm(range(episodes), desc=f"WallReach ticks ({engine})", unit="ep", disable=None if progress else True):
+            obs, _ = env.reset(seed=HELD_OUT_SEED + i)
+            ticks.append(env.unwrapped.settle_tick_time_us)
+            policy.reset()
+            term = trunc = False
+            while not (term or trunc):
+                obs, _, term, trunc, _ = env.step(policy(obs, env.unwrapped))
+            rec = env.unwrapped.episode.records()
+            ticks.append(rec["tick_time_us"])
+            iterations.append(rec["iterations"])
+        env.close()
+        t = np.concatenate(ticks)
+        size = dict(env="WallReach-v0", policy="capture_point", episodes=episodes, physics=engine, ticks=int(t.size),
+                    over_2ms=float(np.mean(t > 2000.0)), max_iterations=int(np.concatenate(iterations).max()))
+        out.append(_stats("controller.episode_ticks", "humanoid", size, t, max_us=float(t.max())))
     return out

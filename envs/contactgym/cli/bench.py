@@ -1,4 +1,4 @@
-"""``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced] [--suites dynamics,hqp,controller,closed_loop,envs]``
+"""``contactgym bench [--json] [--seconds S] [--models humanoid,talos_reduced] [--suites dynamics,hqp,controller,closed_loop,envs,ticks] [--episodes N]``
 
 Times the Rust algorithms (GIL released, per-call wall clock) and prints a
 table, or with ``--json`` exactly one JSON object on stdout::
@@ -15,7 +15,9 @@ the whole control tick (``controller.tick``) on the reference stacks (a)
 the controller (``closed_loop.standing``, with ``rtf``, the real-time factor)
 and ``envs`` one agent step of each environment (``env.step``, with ``per_s``,
 agent steps per second on one core, and ``rtf``), both on each physics engine
-side by side (``size.physics``: rapier, mujoco); see
+side by side (``size.physics``: rapier, mujoco); ``ticks`` (not run by
+default: minutes) every controller tick of ``--episodes`` WallReach episodes
+with the capture-point policy (``controller.episode_ticks``, with ``max_us``); see
 :mod:`contactgym.bench_envs`.
 """
 
@@ -38,7 +40,9 @@ from contactgym.robot import profile_file
 from contactgym.cli._common import KNOWN_MODELS, CliError, humanoid_urdf, resolve_model, talos_urdf
 
 #: Benchmark suites of ``contactgym bench``.
-SUITES = ("dynamics", "hqp", "controller", "closed_loop", "envs")
+SUITES = ("dynamics", "hqp", "controller", "closed_loop", "envs", "ticks")
+#: The suites run when ``--suites`` is not given (``ticks`` plays whole episodes: minutes).
+DEFAULT_SUITES = SUITES[:-1]
 
 
 def hqp_corpus_dir() -> Path:
@@ -96,7 +100,8 @@ def machine_info() -> dict:
 
 
 def run_bench(
-    models: Sequence[str], seconds: float, note: Callable[[str], None], suites: Sequence[str] = SUITES
+    models: Sequence[str], seconds: float, note: Callable[[str], None], suites: Sequence[str] = DEFAULT_SUITES,
+    episodes: int = 20,
 ) -> dict:
     """Runs the benchmark ``suites`` (the dynamics one on every model); returns
     the DESIGN.md JSON object.
@@ -136,13 +141,17 @@ def run_bench(
             from contactgym.bench_envs import bench_envs
 
             results.extend(bench_envs(seconds))
+        if "ticks" in suites:
+            from contactgym.bench_envs import bench_ticks
+
+            results.extend(bench_ticks(episodes))
     except (ValueError, RuntimeError) as e:
         raise CliError(str(e)) from e
     return {"machine": machine_info(), "results": results}
 
 
 def _size_str(size: dict) -> str:
-    return " ".join(f"{k}={v}" for k, v in size.items())
+    return " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in size.items())
 
 
 def format_table(report: dict) -> str:
@@ -153,7 +162,7 @@ def format_table(report: dict) -> str:
         f"{m['rustc'] or 'rustc unknown'}, contactgym {m['contactgym']}",
         "",
     ]
-    rows = [("name", "model", "size", "mean µs", "median µs", "p99 µs", "n", "per_s", "rtf")]
+    rows = [("name", "model", "size", "mean µs", "median µs", "p99 µs", "max µs", "n", "per_s", "rtf")]
     for r in report["results"]:
         rows.append(
             (
@@ -163,6 +172,7 @@ def format_table(report: dict) -> str:
                 f"{r['mean_us']:.2f}",
                 f"{r['median_us']:.2f}",
                 f"{r['p99_us']:.2f}",
+                f"{r['max_us']:.2f}" if "max_us" in r else "",
                 str(r["n"]),
                 f"{r['per_s']:.1f}" if "per_s" in r else "",
                 f"{r['rtf']:.2f}" if "rtf" in r else "",
@@ -191,10 +201,14 @@ def add_parser(sub) -> None:
     )
     bench.add_argument(
         "--suites",
-        default=",".join(SUITES),
+        default=",".join(DEFAULT_SUITES),
         help="comma-separated benchmark suites: dynamics (per model), hqp (the stored corpus), "
         "controller (the whole tick on stacks (a) and (b)), closed_loop (standing, on each engine), "
-        "envs (one agent step of each environment); default: all",
+        "envs (one agent step of each environment), ticks (every controller tick of --episodes "
+        "WallReach episodes, capture-point policy, on each engine); default: all but ticks",
+    )
+    bench.add_argument(
+        "--episodes", type=int, default=20, help="WallReach episodes per engine of the ticks suite (default: 20)"
     )
     bench.set_defaults(func=run)
 
@@ -209,6 +223,8 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--models needs at least one model")
     if not (args.seconds > 0 and np.isfinite(args.seconds)):
         raise CliError(f"--seconds must be positive, got {args.seconds}")
+    if args.episodes < 1:
+        raise CliError(f"--episodes must be at least 1, got {args.episodes}")
     # Resolve every explicitly named model first so a typo fails before timing.
     if "dynamics" in suites:
         for spec in models:
@@ -216,7 +232,9 @@ def run(args: argparse.Namespace) -> int:
                 resolve_model(spec)
     if "hqp" in suites:
         hqp_corpus_dir()
-    report = run_bench(models, args.seconds, note=lambda s: print(f"note: {s}", file=sys.stderr), suites=suites)
+    report = run_bench(
+        models, args.seconds, note=lambda s: print(f"note: {s}", file=sys.stderr), suites=suites, episodes=args.episodes
+    )
     if not report["results"]:
         raise CliError("no benchmark ran (every requested model was skipped)")
     if args.json:

@@ -163,6 +163,7 @@ class ContactEnv(gym.Env):
         self._t0 = 0.0
         self._hands: dict[str, dict] = {}
         self._last: dict = {}
+        self.settle_tick_time_us = np.zeros(0)
 
     # ------------------------------------------------------------ pickling
     def __getstate__(self):
@@ -234,6 +235,9 @@ class ContactEnv(gym.Env):
             out = ep.step(int(round(settle / ep.control_dt)))
             if out["status"] != "running":
                 raise RuntimeError(f"the robot did not settle: {out['status']} ({out['status_detail']})")
+        #: Controller time of the settling ticks (µs), which the episode's records
+        #: leave out: the first ticks after a reset are the cold ones.
+        self.settle_tick_time_us = ep.records()["tick_time_us"].copy()
         ep.clear_records()
         self._t0 = ep.time
         self._hands = {h: {"option": None, "target": None, "contact": False, "touches": 0} for h in HANDS}
