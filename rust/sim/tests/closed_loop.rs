@@ -441,3 +441,20 @@ fn robustness_every_skips_the_criterion_and_nothing_else() {
     let bad = EpisodeParams { robustness_every: 0, ..EpisodeParams::default() };
     assert!(Episode::new(model.clone(), &humanoid_profile(), &Scene::flat_floor(0.8), bad).is_err());
 }
+
+/// An episode that ends on a tick skipping the criterion (`robustness_every`) still
+/// leaves it in the controller's last output: the value the environments read.
+#[test]
+fn robustness_of_an_episode_ending_mid_step() {
+    let model = humanoid();
+    let params = EpisodeParams { robustness_every: 1000, ..EpisodeParams::default() };
+    let mut ep = Episode::new(model.clone(), &humanoid_profile(), &Scene::flat_floor(0.8), params).unwrap();
+    ep.step(3);
+    ep.set_torque_bias(Some(&vec![1e5; model.njoints()])).unwrap();
+    let st = ep.step(200).clone();
+    assert!(matches!(st, EpisodeStatus::Diverged { .. }), "{st:?}");
+    let ended_at = ep.records().len();
+    assert!(ended_at < 3 + 199, "the episode ran to the last tick of the step ({ended_at} ticks)");
+    let r = ep.supervisor().controller.output().robustness;
+    assert!(r.is_finite(), "robustness {r}");
+}

@@ -325,6 +325,19 @@ impl Controller {
         self.robustness_on
     }
 
+    /// Computes the robustness criterion VI-C of the last tick if that tick left it
+    /// out ([`Controller::set_robustness`] off), from the tick's contact generators,
+    /// base placement and base wrench; returns it. For a caller that learns only
+    /// after a tick that it needs the criterion there: an episode that ends between
+    /// the ticks it reads.
+    pub fn complete_robustness(&mut self) -> f64 {
+        if self.output.robustness.is_nan() {
+            let base = self.data.omi[0];
+            self.output.robustness = self.robustness.evaluate(&self.generators, &base, &self.output.base_wrench, self.params.characteristic_length);
+        }
+        self.output.robustness
+    }
+
     pub fn output(&self) -> &ControlOutput {
         &self.output
     }

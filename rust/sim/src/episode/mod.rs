@@ -405,6 +405,11 @@ impl Episode {
             self.sup.controller.set_robustness(every <= 1 || i + 1 == n_ticks || self.ticks % every == 0);
             self.tick();
         }
+        if !self.status.is_running() && !self.sup.controller.robustness_on() {
+            // The episode ended on a tick that skipped the criterion: its output is the
+            // last one the caller reads. (That tick is not in the records.)
+            self.sup.controller.complete_robustness();
+        }
         &self.status
     }
 
