@@ -143,6 +143,25 @@ def test_armature_keyword(model):
         contactgym.Episode(model, PROFILE, armature=float("nan"))
 
 
+def test_task_damping_keyword(model):
+    """``task_damping`` (eq. 7) reaches the controller: the damped tasks leave a
+    residual where the strict ones have none; bad values and the gauss formulation
+    are refused."""
+    slack = {}
+    for eta in (0.0, 0.5):
+        ep = contactgym.Episode(model, PROFILE, task_damping=eta)
+        ep.push("chest", [120.0, 0.0, 0.0], duration=0.1)
+        assert ep.step(50)["status"] == "running"
+        out = ep.controller.output
+        slack[eta] = out.slacks[out.level_names.index("tasks (priority 10)")]
+    assert slack[0.0] < 1e-9 < slack[0.5], slack
+    for bad in (-0.1, float("inf")):
+        with pytest.raises(ValueError, match="task_damping"):
+            contactgym.Episode(model, PROFILE, task_damping=bad)
+    with pytest.raises(ValueError, match="task_damping"):
+        contactgym.Episode(model, PROFILE, task_damping=0.1, formulation="gauss")
+
+
 def test_reach_gain_is_validated_and_reset_restores_it(model):
     paper = (450.0, 15.0, 100.0)
     for obj in (contactgym.Controller(model), contactgym.Episode(model, PROFILE).controller):

@@ -101,7 +101,9 @@ fn records_dict<'py>(py: Python<'py>, r: &EpisodeRecords, nv: usize) -> PyResult
 /// ``armature=k`` (every joint a rotor inertia ``k * effort_limit`` kg m^2, in the
 /// simulator and the controller; 0 = none), ``robustness_every=k`` (the robustness
 /// criterion VI-C is computed on ticks whose count is a multiple of ``k`` and on the
-/// last tick of every ``step`` call, NaN on the others).
+/// last tick of every ``step`` call, NaN on the others), ``task_damping`` (the damping
+/// ``eta`` of the task levels, eq. (7) of Saab et al.; 0, the default, keeps their strict
+/// least squares; tangent formulation only).
 ///
 /// ``formulation``: ``"tangent"`` (default, the controller's tangent-space stack) or
 /// ``"gauss"``, the same stack solved every tick on the paper coordinates of Bouyarmane &
@@ -120,7 +122,7 @@ impl PyEpisode {
     #[new]
     #[pyo3(signature = (model, profile, scene_path = None, control_dt = None, physics_dt = None, seed = None, substeps = None,
         failed_ticks = None, record = None, record_vectors = None, self_collisions = None, forces_first = None, armature = 0.0,
-        robustness_every = None, formulation = "tangent", compare_tangent = None, physics = "rapier"))]
+        robustness_every = None, formulation = "tangent", compare_tangent = None, physics = "rapier", task_damping = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &PyModel,
@@ -140,6 +142,7 @@ impl PyEpisode {
         formulation: &str,
         compare_tangent: Option<bool>,
         physics: &str,
+        task_damping: Option<f64>,
     ) -> PyResult<Self> {
         let d = EpisodeParams::default();
         let (ds, dc) = (SimParams::default(), ControllerParams::default());
@@ -147,7 +150,11 @@ impl PyEpisode {
             control_dt: control_dt.unwrap_or(d.control_dt),
             physics_dt: physics_dt.unwrap_or(d.physics_dt),
             sim: SimParams { substeps: substeps.unwrap_or(ds.substeps), self_collisions: self_collisions.unwrap_or(ds.self_collisions), ..ds },
-            controller: ControllerParams { forces_first: forces_first.unwrap_or(dc.forces_first), ..dc },
+            controller: ControllerParams {
+                forces_first: forces_first.unwrap_or(dc.forces_first),
+                task_damping: task_damping.unwrap_or(dc.task_damping),
+                ..dc
+            },
             failed_ticks: failed_ticks.unwrap_or(d.failed_ticks),
             record: record.unwrap_or(d.record),
             record_vectors: record_vectors.unwrap_or(d.record_vectors),
