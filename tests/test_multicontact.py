@@ -54,6 +54,30 @@ def test_the_stance_on_the_feet_and_both_hands(run):
     assert again["contacts"] == both["contacts"] and again["ok"], again
 
 
+def test_force_step_reads_the_controller_forces():
+    """``force_step``: the largest per-tick change of a controller contact force over a
+    stance, its first ``MC_FORCE_SETTLE`` s and the absent contacts left out."""
+    t = np.arange(0.0, 1.0, 0.002)
+    f = np.column_stack([np.full(t.size, 100.0), np.where(t < 0.5, np.nan, 50.0)])
+    f[10, 0] = 500.0  # in the settling: ignored
+    f[300, 0] = 110.0  # a 10 N step up and back
+    res = dict(ctrl_time=t, ctrl_forces=f, weight=100.0)
+    assert report.force_step(res, 0.0, 1.0) == pytest.approx(0.10)
+    assert report.force_step(res, 0.7, 1.0) == 0.0
+
+
+def test_the_stances_on_the_feet_have_continuous_forces(run):
+    """On a foot stance nothing moves: no controller contact force steps by more than
+    2 % of m g from one tick to the next (measured 0.00 %). The stances on the hands are
+    reported, not asserted: see report D (a limit cycle of the head yaw and grippers)."""
+    checks = report.multicontact_checks(run)
+    steps = {c["label"]: c["force_step"] for c in checks if "force_step" in c}
+    assert {"single support on the left foot", "feet + two hands"} <= set(steps), steps
+    assert all(np.isfinite(v) for v in steps.values()), steps
+    for label in ("single support on the left foot", "single support on the right foot"):
+        assert steps[label] <= 0.02, steps
+
+
 def _rows(run, label):
     """The samples (every 20 ms) of the phase called ``label``."""
     (t0, t1), d = [(t0, t1) for name, t0, t1, _ in run["phases"] if name == label][0], run["data"]

@@ -215,13 +215,42 @@ def run_multicontact(quick: bool = False) -> dict:
         if mc.ep.status != "running":
             break
     rec = mc.ep.records()
+    forces, names = controller_forces(rec)
     return dict(
         data=np.array(rows), phases=phases, status=mc.ep.status, detail=mc.ep.status_detail,
+        ctrl_time=rec["time"], ctrl_forces=forces, ctrl_force_names=names,
         tau_gap=rec["tau_gap"], qdd_gap=rec["qdd_gap"], tick_us=rec["tick_time_us"], ctrl_status=rec["status"],
         weight=mc.model.mass * 9.81, wall_s=time.perf_counter() - wall,
         soles={s: mc.sole[s][1] + np.array([mc.limbs.foot_offset[0], 0.0, 0.0]) for s in mc.sole},
         half=tuple(0.5 * x for x in mc.limbs.foot_size), top=MC_TOP,
     )
+
+
+def controller_forces(rec: dict) -> tuple[np.ndarray, list[str]]:
+    """Each contact's normal force in the controller's solution (the sum over its
+    vertices, what the environments observe), per recorded tick: a ticks x contacts
+    array, NaN on the ticks a contact is not in the stack; and the contacts' names."""
+    names = list(rec["contact_names"])
+    forces = np.full((len(rec["time"]), len(names)), np.nan)
+    forces[rec["contact_tick"], rec["contact_id"]] = rec["normal_force_pred"]
+    return forces, names
+
+
+#: A stance's first ticks (contacts just made or removed, forces ramping) are left
+#: out of its force steps, s.
+MC_FORCE_SETTLE = 0.1
+
+
+def force_step(res: dict, t0: float, t1: float) -> float:
+    """The largest change of a contact's controller normal force from one tick to the
+    next over ``(t0 + MC_FORCE_SETTLE, t1]``, as a fraction of the weight (contacts
+    present on both ticks)."""
+    t, f = res["ctrl_time"], res["ctrl_forces"]
+    idx = np.nonzero((t > t0 + MC_FORCE_SETTLE) & (t <= t1 + 1e-9))[0]
+    if idx.size < 2:
+        return float("nan")
+    d = np.abs(np.diff(f[idx], axis=0))
+    return float(np.nanmax(d) / res["weight"]) if np.isfinite(d).any() else float("nan")
 
 
 MC_AGREE_TAU = 1e-6  # N m: a tick's eq. 37 and tangent torques "agree" within this
@@ -240,7 +269,9 @@ def multicontact_checks(res: dict) -> list:
     its force at the end (and a hand's pad on its top); a stance on the hands: the
     controller's contacts at its end, each hand's mean force (and its range) over its
     last MC_HOLD_WINDOW s, whether the supporting pads are on their tops and, with one
-    hand, how high the free pad is above its top (at its end). Each entry's ``ok`` says
+    hand, how high the free pad is above its top (at its end). A stance (single support,
+    on the hands) also has ``force_step``, the largest per-tick change of a controller
+    contact force over it (:func:`force_step`, fraction of m g). Each entry's ``ok`` says
     whether the stance was achieved: supporting hands carry 10 N or more on average,
     a free hand carries nothing over the window."""
     d = res["data"]
@@ -255,6 +286,7 @@ def multicontact_checks(res: dict) -> list:
                      stance_share=float(rows[-1, 4 + k] / res["weight"]),
                      com_inside=bool(abs(c[0] - s[0]) <= hx and abs(c[1] - s[1]) <= hy))
             e["ok"] = e["lifted_force"] == 0.0 and e["com_inside"]
+            e["force_step"] = force_step(res, t0, t1)
         elif label.endswith(" down"):
             limb = label[: -len(" down")]
             col = {"left foot": 4, "right foot": 5, "left hand": 6, "right hand": 7}[limb]
@@ -266,7 +298,7 @@ def multicontact_checks(res: dict) -> list:
             # resting on its top), its mean does not.
             support = [i for i, s in enumerate(("left", "right")) if "two" in label or s in label]
             end = rows[rows[:, 0] > t1 - MC_HOLD_WINDOW]
-            e = dict(label=label, contacts=contacts, hand_forces=end[:, 6:8].mean(axis=0).tolist(),
+            e = dict(label=label, contacts=contacts, hand_forces=end[:, 6:8].mean(axis=0).tolist(), force_step=force_step(res, t0, t1),
                      hand_force_range=[[float(end[:, 6 + i].min()), float(end[:, 6 + i].max())] for i in range(2)],
                      pads_above_top=pads.tolist())
             e["ok"] = all(abs(pads[i]) <= MC_ON_TOP and e["hand_forces"][i] >= 10.0 for i in support)
@@ -310,7 +342,20 @@ def plot_multicontact(res: dict, out_dir: Path) -> list[str]:
     fig.tight_layout()
     fig.savefig(out_dir / "d_multicontact.png", dpi=100)
     plt.close(fig)
-    return ["d_multicontact.png"]
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for k, name in enumerate(res["ctrl_force_names"]):
+        ax.plot(res["ctrl_time"], res["ctrl_forces"][:, k], lw=0.8, label=name)
+    for label, t0, t1, _ in res["phases"]:
+        if label.startswith(("single support", "feet + ")):
+            ax.axvspan(t0, t1, color="0.9", lw=0)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("controller normal force (N)")
+    ax.set_title("contact forces of the controller's solution, every tick (stances shaded)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(out_dir / "d_forces.png", dpi=100)
+    plt.close(fig)
+    return ["d_multicontact.png", "d_forces.png"]
 
 
 def multicontact_lines(res: dict) -> list[str]:
@@ -381,6 +426,25 @@ def multicontact_lines(res: dict) -> list[str]:
         "rapier's contact on the light hand.",
         "",
         "![multi-contact](d_multicontact.png)",
+        "",
+        f"Continuity of the contact forces (issue 17): the largest change of a contact's normal force in the",
+        f"controller's solution from one 2 ms tick to the next over each stance (its first {MC_FORCE_SETTLE:g} s left out), in % of m g:",
+        "",
+        "| stance | largest force step |",
+        "|---|---|",
+    ]
+    lines += [f"| {c['label']} | {100 * c['force_step']:.2f} % |" for c in checks if "force_step" in c]
+    lines += [
+        "",
+        "The split is the hierarchy's unique optimum (the clarabel cascade finds the same forces): the steps",
+        "above 2 % are not a non-unique split but a limit cycle of the motion. The chest's upright task (or a",
+        "reach's) is infeasible while the hands go onto the supports (the base wrench it asks for is outside",
+        "the contact wrench cone), and the strict hierarchy lowers its residual a little with the light joints",
+        "that no task above holds: the head yaw and the grippers swing at their torque limits (20 and 10 N m,",
+        "hundreds of rad/s^2) as reaction wheels, and the reaction moves the hands' share of the load by up to",
+        "a few tens of newtons from tick to tick.",
+        "",
+        "![contact forces](d_forces.png)",
         "",
     ]
     return lines
