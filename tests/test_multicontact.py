@@ -66,16 +66,15 @@ def test_force_step_reads_the_controller_forces():
     assert report.force_step(res, 0.7, 1.0) == 0.0
 
 
-def test_the_stances_on_the_feet_have_continuous_forces(run):
-    """On a foot stance nothing moves: no controller contact force steps by more than
-    2 % of m g from one tick to the next (measured 0.00 %). The stances on the hands are
-    reported, not asserted: see report D (a limit cycle of the head yaw and grippers)."""
+def test_the_held_stances_have_continuous_forces(run):
+    """Issue 17: on every held stance (single support, feet and one or two hands) no
+    controller contact force steps by more than 2 % of m g from one 2 ms tick to the
+    next (measured at most 0.2 %; 7.8 % on the hands with the supports at 0.68 m, the
+    wrist pitch at its limit, see report D)."""
     checks = report.multicontact_checks(run)
     steps = {c["label"]: c["force_step"] for c in checks if "force_step" in c}
-    assert {"single support on the left foot", "feet + two hands"} <= set(steps), steps
-    assert all(np.isfinite(v) for v in steps.values()), steps
-    for label in ("single support on the left foot", "single support on the right foot"):
-        assert steps[label] <= 0.02, steps
+    assert len(steps) == 6 and {"single support on the left foot", "feet + two hands", "feet + left hand"} <= set(steps), steps
+    assert all(v <= 0.02 for v in steps.values()), steps
 
 
 def _rows(run, label):

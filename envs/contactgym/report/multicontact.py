@@ -15,11 +15,14 @@ from contactgym.specs import Contact, PoseTask, Reach
 MC_LIFT = 0.05  # swing-foot height, m
 MC_SINK = 0.002  # how far below where it was lifted from a foot is lowered again, m
 MC_CHUNK = 10  # ticks between reference updates (20 ms)
-#: The hand stance: two supports (20 x 20 cm tops 0.68 m high, near edges 0.16 m ahead
-#: of the soles) under the two grippers' contact points, 4 cm onto each top. (At 0.72 m,
-#: with the pad flat, the wrist pitch sits at its limit (1.047 rad): the pads land 1.5 cm
-#: from the near edge, the palm's rear overhanging it, and a lifted pad cannot rise.)
-MC_TOP, MC_EDGE, MC_HAND_X, MC_HAND_Y, MC_APPROACH = 0.68, 0.16, 0.20, 0.25, 0.12
+#: The hand stance: two supports (20 x 20 cm tops 0.64 m high, near edges 0.16 m ahead
+#: of the soles) under the two grippers' contact points, 4 cm onto each top. Higher, the
+#: wrist pitch reaches its limit (1.047 rad) with the pad flat. At 0.72 m the pads land
+#: 1.5 cm from the near edge, the palm's rear overhanging it, and a lifted pad cannot
+#: rise. At 0.68 m the limit makes the chest's task infeasible while the hands go onto
+#: the tops, and the head yaw and grippers then chatter at their torque limits (see
+#: `multicontact_lines`).
+MC_TOP, MC_EDGE, MC_HAND_X, MC_HAND_Y, MC_APPROACH = 0.64, 0.16, 0.20, 0.25, 0.12
 MC_SCENE = 'name = "multicontact"\n[floor]\nfriction = 0.8\n' + "".join(
     f"[[table]]\nx = {MC_EDGE + 0.1}\ny = {y}\nyaw = 0.0\nheight = {MC_TOP}\ndepth = 0.2\nwidth = 0.2\nthickness = 0.04\n"
     "friction = 0.7\n" for y in (0.3, -0.3)
@@ -293,9 +296,8 @@ def multicontact_checks(res: dict) -> list:
             e = dict(label=label, down_force=float(rows[-1, col]))
             e["ok"] = e["down_force"] >= 10.0 and (limb.endswith("foot") or abs(pads[col - 6]) <= MC_ON_TOP)
         elif label.startswith("feet + "):
-            # Forces over the stance's last MC_HOLD_WINDOW s: a single sample of a rapier
-            # hand contact's force chatters (0 to 300 N from sample to sample on a pad
-            # resting on its top), its mean does not.
+            # Forces over the stance's last MC_HOLD_WINDOW s (their mean, and their range:
+            # a chattering contact shows there).
             support = [i for i, s in enumerate(("left", "right")) if "two" in label or s in label]
             end = rows[rows[:, 0] > t1 - MC_HOLD_WINDOW]
             e = dict(label=label, contacts=contacts, hand_forces=end[:, 6:8].mean(axis=0).tolist(), force_step=force_step(res, t0, t1),
@@ -416,14 +418,13 @@ def multicontact_lines(res: dict) -> list[str]:
         f"upright task goes below the hands' tasks (priority {MC_CHEST_PRIORITY}, under 20), so the torso may lean: held",
         "upright above them, with the supports 0.72 m high, the wrist pitch sat at its limit with the pad flat,",
         "the pads landed 1.5 cm from the supports' near edge (the palm's rear overhanging it) and a lifted pad",
-        "pressed on or slid off its top instead of rising.",
+        "pressed on or slid off its top instead of rising. The supports are lower than 0.68 m for the same",
+        "reason (see the continuity of the forces below).",
         "",
         "Not achieved: " + (", ".join(c["label"] for c in checks if not c["ok"]) or "none") + ". (A stance on the",
         f"hands is achieved when each supporting pad is within {100 * MC_ON_TOP:.0f} cm of its top and carries 10 N or more",
         f"on average over the stance's last {MC_HOLD_WINDOW:g} s, and a free pad is {100 * MC_OFF:.0f} cm above its top carrying none;",
-        "a put-down when the limb carries 10 N or more, a hand's pad on its top.) A supporting hand's force",
-        "chatters from sample to sample (the range in the table) while its pad rests on its top: the impacts of",
-        "rapier's contact on the light hand.",
+        "a put-down when the limb carries 10 N or more, a hand's pad on its top.)",
         "",
         "![multi-contact](d_multicontact.png)",
         "",
@@ -436,13 +437,18 @@ def multicontact_lines(res: dict) -> list[str]:
     lines += [f"| {c['label']} | {100 * c['force_step']:.2f} % |" for c in checks if "force_step" in c]
     lines += [
         "",
-        "The split is the hierarchy's unique optimum (the clarabel cascade finds the same forces): the steps",
-        "above 2 % are not a non-unique split but a limit cycle of the motion. The chest's upright task (or a",
-        "reach's) is infeasible while the hands go onto the supports (the base wrench it asks for is outside",
-        "the contact wrench cone), and the strict hierarchy lowers its residual a little with the light joints",
-        "that no task above holds: the head yaw and the grippers swing at their torque limits (20 and 10 N m,",
-        "hundreds of rad/s^2) as reaction wheels, and the reaction moves the hands' share of the load by up to",
-        "a few tens of newtons from tick to tick.",
+        "The split of the forces is the hierarchy's unique optimum: the clarabel cascade finds the same forces",
+        "(`Controller.hierarchy()` solved again), and the damping level (40) leaves no acceleration free, so the",
+        "final least-norm level picks the one split of least |lambda|. The steps come from the motion instead.",
+        "With the supports at 0.68 m (the previous version of this report) the stances on the hands stepped by",
+        "up to 7.8 % of m g per tick. There the wrist pitch sits at its limit with the pad flat, so the joint-limit",
+        "level (52) makes the chest's upright task infeasible (measured on the tangent stack of those states: its",
+        "residual is 20 rad/s^2, and 0 without the joint limits). The strict hierarchy then lowers that residual",
+        "by 0.6 % by swinging the light joints",
+        "that no task above holds, the head yaw and the grippers, at their torque limits (20 and 10 N m,",
+        "hundreds of rad/s^2), as reaction wheels. Their reaction moved the hands' shares of the load by tens",
+        "of newtons from tick to tick, and rapier's pad contacts chattered from 0 to 300 N. At 0.64 m no task",
+        "is infeasible and the forces are steady.",
         "",
         "![contact forces](d_forces.png)",
         "",
