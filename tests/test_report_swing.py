@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from contactgym.report import feet_zmp, run_swing_case, saturation_share
+from contactgym.report.swing import back_saturation_evidence
 
 SWING = 6.0
 #: "Does not saturate": at most this share of saturated samples.
@@ -75,3 +76,20 @@ def test_feet_zmp_ignores_the_hand_and_saturation_share():
     ctrl.normal_forces = [np.zeros(4), np.zeros(4), np.array([50.0] * 4)]
     assert feet_zmp(ctrl) is None
     assert saturation_share(np.array([0.0, 0.0196, -0.0199, 0.019]), 0.02) == pytest.approx(0.5)
+
+
+def test_back_saturation_evidence():
+    """The evidence report A gives for a backward fall, on synthetic samples: the
+    first sample at the back edge after the swing starts, the hand idle on 2 of the 3
+    back-saturated samples, the CoM's start and rearmost positions."""
+    r = dict(
+        t=np.array([-0.1, 0.0, 0.5, 1.0, 1.5, 2.0]),
+        zmp_x=np.array([-0.02, 0.0, -0.0199, -0.02, 0.01, -0.0196]),
+        hand_force=np.array([0.0, 30.0, 0.0, 5.0, 0.0, 0.5]),
+        com_x=np.array([0.01, 0.009, 0.0, -0.02, -0.03, -0.05]),
+        half_support=0.02, fall_at=2.0,
+    )
+    ev = back_saturation_evidence(r)
+    assert ev["first_back"] == 0.5
+    assert ev["hand_idle"] == pytest.approx(2 / 3)
+    assert (ev["com_start"], ev["com_rearmost"], ev["fall_at"]) == (0.009, -0.05, 2.0)

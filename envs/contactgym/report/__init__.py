@@ -38,7 +38,7 @@ import numpy as np
 from contactgym.report._common import PAPER, _fmt
 from contactgym.report.armchair import armchair_lines, plot_armchair, run_armchair
 from contactgym.report.multicontact import multicontact_checks, multicontact_lines, plot_multicontact, run_multicontact
-from contactgym.report.swing import SATURATION_TOL, SWING_LEAD, SWING_TRANSIENT, feet_zmp, plot_swing, run_swing, run_swing_case, saturation_share
+from contactgym.report.swing import back_saturation_evidence, SATURATION_TOL, SWING_LEAD, SWING_TRANSIENT, feet_zmp, plot_swing, run_swing, run_swing_case, saturation_share
 from contactgym.report.wall import plot_wall, run_wall
 
 __all__ = [
@@ -91,11 +91,16 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
         "contact; compare the tick column.",
     ]
     if swing["3pt-high"]["fall"]:
+        ev = back_saturation_evidence(swing["3pt-high"])
         lines += [
             "",
-            "3pt-high falls backwards here (the paper reports no fall): the ZMP saturates at the back edge, the CoM",
-            "drifts behind the squares over a few periods while the hand, which the table can only push, carries",
-            "no force; a hand friction of 0.2 to 0.4 in the controller (instead of 0.1) does not prevent it.",
+            "3pt-high falls backwards here (the paper reports no fall). The constraint that saturates is the feet's",
+            f"contact-force level (38): their ZMP first reaches the squares' back edge {ev['first_back']:.2f} s into the swing,",
+            f"and on {100 * ev['hand_idle']:.0f} % of the samples where it is there the hand carries under 1 N. The table is ahead",
+            "of the robot and can only push on the hand, and a push there tips the robot further back, so once the",
+            f"feet saturate at the back nothing holds it. The CoM moves from {100 * ev['com_start']:+.1f} cm to {100 * ev['com_rearmost']:+.1f} cm",
+            f"(from the squares' centre) and the robot falls ({swing['3pt-high']['fall']}) {ev['fall_at']:.1f} s into the swing. A hand friction of 0.2 to 0.4 in",
+            "the controller (instead of 0.1) does not prevent it.",
         ]
     lines += [
         "",

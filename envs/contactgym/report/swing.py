@@ -54,7 +54,9 @@ def run_swing_case(freq: float, hand: bool, duration: float, seed: int = 0) -> d
     the feet's ZMP x from the squares' centre (:func:`feet_zmp`) and the head's
     tracking error (mean over the window is ``head_error``, m); per tick: the
     controller's tick time. ``hand_slip`` is the pad's horizontal displacement
-    from its touch to the end, m."""
+    from its touch to the end, m. Per sample also the hand's normal force in the
+    controller (``hand_force``, N) and the CoM's x from the squares' centre
+    (``com_x``, m); ``fall_at`` is the time of a fall (since the swing started)."""
     env = SwingEnv(decision_hz=SWING_SAMPLE_HZ, time_limit=SWING_LEAD + duration + 1.0)
     env.reset(seed=seed, options={"frequency": freq, "amplitude": 0.05, "swing_start": SWING_LEAD})
     q = env.episode.q
@@ -64,12 +66,15 @@ def run_swing_case(freq: float, hand: bool, duration: float, seed: int = 0) -> d
         _, _, term, _, info = env.step(1 if (hand and k == 0) else 0)
         if hand and touch is None and "r_hand" in info["contacts"]:
             touch, pad0 = info["time"], _pad(env)
-        z = feet_zmp(env.episode.last_control())
-        rows.append((info["time"] - SWING_LEAD, np.nan if z is None else z[0] - centre, info["head_error"]))
+        ctrl = env.episode.last_control()
+        z = feet_zmp(ctrl)
+        hand_force = sum(float(np.sum(f)) for n, f in zip(ctrl.contact_names, ctrl.normal_forces) if contact_slot(n) not in (0, 1))
+        com_x = env.model.com(env.episode.q)[0] - centre
+        rows.append((info["time"] - SWING_LEAD, np.nan if z is None else z[0] - centre, info["head_error"], hand_force, com_x))
         if term:
             fall = info["fall"]
             break
-    t, zx, head_err = np.array(rows).T
+    t, zx, head_err, hand_force, com_x = np.array(rows).T
     half = 0.5 * env.support_size
     window = (t >= SWING_TRANSIENT) & np.isfinite(zx)
     rec = env.episode.records()
@@ -80,8 +85,25 @@ def run_swing_case(freq: float, hand: bool, duration: float, seed: int = 0) -> d
         head_error=float(np.mean(head_err[window])) if window.any() else float("nan"),
         saturation_front=saturation_share(zx[window], half, side=1) if window.any() else float("nan"),
         tick_t=rec["time"] - rec["time"][0] - SWING_LEAD, tick_us=rec["tick_time_us"].copy(), window_start=SWING_TRANSIENT,
-        fall=fall, hand_contact_at=None if touch is None else touch - SWING_LEAD, half_support=half,
+        fall=fall, fall_at=float(t[-1]) if fall else None, hand_force=hand_force, com_x=com_x,
+        hand_contact_at=None if touch is None else touch - SWING_LEAD, half_support=half,
         hand_in_contact=bool(hand and "r_hand" in info.get("contacts", ())), hand_slip=slip,
+    )
+
+
+def back_saturation_evidence(r: dict) -> dict:
+    """Why a case with the hand falls backwards, from its samples after the swing
+    starts: when the feet's ZMP first reaches the squares' back edge (``first_back``,
+    s), the share of the back-saturated samples on which the hand carries under 1 N
+    in the controller (``hand_idle``: the table ahead can only push, which does not
+    hold a backward fall), the CoM's x from the squares' centre at the start and at
+    its rearmost (m), and the time of the fall."""
+    swing = r["t"] >= 0
+    back = swing & (r["zmp_x"] <= -(r["half_support"] - SATURATION_TOL))
+    return dict(
+        first_back=float(r["t"][back][0]) if back.any() else None,
+        hand_idle=float(np.mean(r["hand_force"][back] < 1.0)) if back.any() else float("nan"),
+        com_start=float(r["com_x"][swing][0]), com_rearmost=float(r["com_x"][swing].min()), fall_at=r["fall_at"],
     )
 
 
