@@ -5,7 +5,8 @@
 //! force is the point's total solver impulse over the step (normal + Coulomb friction,
 //! summed over substeps) divided by `dt`; the friction direction is rebuilt from rapier's
 //! deterministic tangent basis (`-n`.orthonormal_vector()). A link's wrench is the sum, as
-//! `[force; moment about the link frame origin]` in world axes.
+//! `[force; moment about the link frame origin]` in world axes. [`ContactBook`] keeps
+//! these reports and the touch events, the same way for both engines.
 
 use nalgebra::{Vector3, Vector6};
 
@@ -103,7 +104,7 @@ pub struct TouchEvent {
 /// The touch events of a step: the (link, contactee) pairs of `now` not in `prev`
 /// started, those of `prev` not in `now` ended. Sorts `now`; `prev` is sorted (it was
 /// last step's `now`). Appends to `events`, which the caller cleared.
-pub(crate) fn diff_touches(now: &mut [(usize, Contactee)], prev: &[(usize, Contactee)], events: &mut Vec<TouchEvent>) {
+fn diff_touches(now: &mut [(usize, Contactee)], prev: &[(usize, Contactee)], events: &mut Vec<TouchEvent>) {
     now.sort_unstable();
     for &(b, o) in now.iter() {
         if prev.binary_search(&(b, o)).is_err() {
@@ -114,5 +115,73 @@ pub(crate) fn diff_touches(now: &mut [(usize, Contactee)], prev: &[(usize, Conta
         if now.binary_search(&(b, o)).is_err() {
             events.push(TouchEvent { body: b, other: o, kind: TouchKind::Ended });
         }
+    }
+}
+
+/// The per-link contact reports and touch events of a world after a step, kept the
+/// same way by both engines: a step [`ContactBook::begin`]s, [`ContactBook::add`]s the
+/// touching points the engine reports, and [`ContactBook::finish`]es (link wrenches,
+/// touch events). Preallocated: no allocation per step once the vectors have grown.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ContactBook {
+    /// Per model body.
+    pub(crate) contacts: Vec<LinkContact>,
+    /// The (link, contactee) pairs touching after this step and after the last one.
+    touching: Vec<(usize, Contactee)>,
+    touching_prev: Vec<(usize, Contactee)>,
+    pub(crate) events: Vec<TouchEvent>,
+}
+
+impl ContactBook {
+    pub(crate) fn new(nbodies: usize) -> Self {
+        ContactBook {
+            contacts: (0..nbodies).map(LinkContact::new).collect(),
+            touching: Vec::with_capacity(64),
+            touching_prev: Vec::with_capacity(64),
+            events: Vec::with_capacity(16),
+        }
+    }
+
+    /// Starts a step's reports: every link cleared, the last step's touching pairs kept
+    /// for the events.
+    pub(crate) fn begin(&mut self) {
+        for c in &mut self.contacts {
+            c.clear();
+        }
+        std::mem::swap(&mut self.touching, &mut self.touching_prev);
+        self.touching.clear();
+        self.events.clear();
+    }
+
+    /// A touching contact point on link `body`.
+    pub(crate) fn add(&mut self, body: usize, p: ContactPoint) {
+        let lc = &mut self.contacts[body];
+        lc.touching = true;
+        lc.normal_force += p.normal_force;
+        let pair = (body, p.other);
+        lc.points.push(p);
+        if !self.touching.contains(&pair) {
+            self.touching.push(pair);
+        }
+    }
+
+    /// Ends a step: each touching link's wrench about its frame origin (`origin(body)`,
+    /// world), and the touch events against the last step.
+    pub(crate) fn finish(&mut self, origin: impl Fn(usize) -> Vector3<f64>) {
+        for c in self.contacts.iter_mut().filter(|c| c.touching) {
+            c.sum_wrench(origin(c.body));
+        }
+        diff_touches(&mut self.touching, &self.touching_prev, &mut self.events);
+    }
+
+    /// Forgets every report and the touch history (a reset).
+    pub(crate) fn clear(&mut self) {
+        self.begin();
+        self.touching_prev.clear();
+    }
+
+    /// The step's counts for [`crate::StepInfo`]: touching links, contact points, touch events.
+    pub(crate) fn counts(&self) -> (usize, usize, usize) {
+        (self.contacts.iter().filter(|c| c.touching).count(), self.contacts.iter().map(|c| c.points.len()).sum(), self.events.len())
     }
 }

@@ -27,7 +27,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 
 use super::{compile, compile_exact, Compiled, MjLayout, MjcfOptions};
 use crate::checks::{check_state, joint_effort, joint_effort_offset, scan_state};
-use crate::contact::{diff_touches, ContactPoint, Contactee, LinkContact, TouchEvent};
+use crate::contact::{ContactBook, ContactPoint, Contactee, LinkContact, TouchEvent};
 use crate::error::{Result, SimError};
 use crate::params::SimParams;
 use crate::physics::{Engine, Physics};
@@ -54,10 +54,7 @@ pub struct MjWorld {
     time: f64,
     steps: u64,
     pushes: Vec<ExternalForce>,
-    contacts: Vec<LinkContact>,
-    touching: Vec<(usize, Contactee)>,
-    touching_prev: Vec<(usize, Contactee)>,
-    events: Vec<TouchEvent>,
+    book: ContactBook,
     diverged: Option<f64>,
 }
 
@@ -92,10 +89,7 @@ impl MjWorld {
             v: DVector::zeros(model.nv),
             qpos: vec![0.0; model.nq],
             qvel: vec![0.0; model.nv],
-            contacts: (0..nb).map(LinkContact::new).collect(),
-            touching: Vec::with_capacity(64),
-            touching_prev: Vec::with_capacity(64),
-            events: Vec::with_capacity(64),
+            book: ContactBook::new(nb),
             pushes: Vec::with_capacity(8),
             scene: scene.clone(),
             surfaces,
@@ -159,12 +153,8 @@ impl MjWorld {
 
     /// The per-link contact reports and touch events of the last step.
     fn gather_contacts(&mut self) {
-        for c in &mut self.contacts {
-            c.clear();
-        }
-        std::mem::swap(&mut self.touching, &mut self.touching_prev);
-        self.touching.clear();
-        self.events.clear();
+        let mut book = std::mem::take(&mut self.book);
+        book.begin();
         let touch = self.params.touch_distance;
         for (i, c) in self.data.contact().iter().enumerate() {
             let (Some(who1), Some(who2)) = (self.owner[c.geom1 as usize], self.owner[c.geom2 as usize]) else { continue };
@@ -179,22 +169,11 @@ impl MjWorld {
             let point = Vector3::new(c.pos[0], c.pos[1], c.pos[2]);
             for (who, other, sign) in [(who1, who2, -1.0), (who2, who1, 1.0)] {
                 let Contactee::Link(b) = who else { continue };
-                let lc = &mut self.contacts[b];
-                lc.touching = true;
-                lc.points.push(ContactPoint { point, normal: n * sign, force: on2 * sign, normal_force: nf, distance: c.dist, other });
-                lc.normal_force += nf;
-                if !self.touching.contains(&(b, other)) {
-                    self.touching.push((b, other));
-                }
+                book.add(b, ContactPoint { point, normal: n * sign, force: on2 * sign, normal_force: nf, distance: c.dist, other });
             }
         }
-        for b in 0..self.contacts.len() {
-            if self.contacts[b].touching {
-                let o = Physics::link_placement(self, b).trans;
-                self.contacts[b].sum_wrench(o);
-            }
-        }
-        diff_touches(&mut self.touching, &self.touching_prev, &mut self.events);
+        book.finish(|b| Physics::link_placement(self, b).trans);
+        self.book = book;
     }
 
     /// Joint efforts and pushes into `qfrc_applied` and `xfrc_applied`.
@@ -254,10 +233,10 @@ impl Physics for MjWorld {
         Se3::new(Matrix3::from_row_slice(&self.data.xmat()[id]), Vector3::from(self.data.xpos()[id]))
     }
     fn contacts(&self) -> &[LinkContact] {
-        &self.contacts
+        &self.book.contacts
     }
     fn touch_events(&self) -> &[TouchEvent] {
-        &self.events
+        &self.book.events
     }
 
     /// `mj_resetData`, then `(q, v)`: time 0, no pushes, no contact history, no solver
@@ -269,12 +248,7 @@ impl Physics for MjWorld {
         self.steps = 0;
         self.pushes.clear();
         self.diverged = None;
-        for c in &mut self.contacts {
-            c.clear();
-        }
-        self.touching.clear();
-        self.touching_prev.clear();
-        self.events.clear();
+        self.book.clear();
         self.write_state(q, v)
     }
 
@@ -323,13 +297,7 @@ impl Physics for MjWorld {
             }
         };
         self.gather_contacts();
-        Ok(StepInfo {
-            time: self.time,
-            steps: self.steps,
-            touching_links: self.contacts.iter().filter(|c| c.touching).count(),
-            contact_points: self.contacts.iter().map(|c| c.points.len()).sum(),
-            touch_events: self.events.len(),
-            max_speed,
-        })
+        let (touching_links, contact_points, touch_events) = self.book.counts();
+        Ok(StepInfo { time: self.time, steps: self.steps, touching_links, contact_points, touch_events, max_speed })
     }
 }

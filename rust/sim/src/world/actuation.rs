@@ -109,13 +109,7 @@ impl SimWorld {
         }
 
         self.gather_contacts();
-        Ok(StepInfo {
-            time: self.time,
-            steps: self.steps,
-            touching_links: self.contacts.iter().filter(|c| c.touching).count(),
-            contact_points: self.contacts.iter().map(|c| c.points.len()).sum(),
-            touch_events: self.events.len(),
-            max_speed,
-        })
+        let (touching_links, contact_points, touch_events) = self.book.counts();
+        Ok(StepInfo { time: self.time, steps: self.steps, touching_links, contact_points, touch_events, max_speed })
     }
 }

@@ -17,7 +17,7 @@ use contactgym_dynamics::{Data, Model};
 use ::nalgebra::{DVector, Vector3};
 use rapier3d_f64::prelude::*;
 
-use crate::contact::{Contactee, LinkContact, TouchEvent};
+use crate::contact::{ContactBook, LinkContact, TouchEvent};
 use crate::convert::{rot_from_r, vec_from_r};
 use crate::error::{Result, SimError};
 use crate::params::SimParams;
@@ -76,10 +76,7 @@ pub struct SimWorld {
     time: f64,
     steps: u64,
     pushes: Vec<ExternalForce>,
-    contacts: Vec<LinkContact>,
-    touching: Vec<(usize, Contactee)>,
-    touching_prev: Vec<(usize, Contactee)>,
-    events: Vec<TouchEvent>,
+    book: ContactBook,
     diverged: Option<f64>,
 }
 
@@ -112,10 +109,7 @@ impl SimWorld {
             v_prev: DVector::zeros(nv),
             acc: DVector::zeros(nv),
             disp: vec![0.0; ndofs],
-            contacts: (0..nb).map(LinkContact::new).collect(),
-            touching: Vec::with_capacity(64),
-            touching_prev: Vec::with_capacity(64),
-            events: Vec::with_capacity(64),
+            book: ContactBook::new(nb),
             pushes: Vec::with_capacity(8),
             scene: scene.clone(),
             surfaces,
@@ -209,17 +203,17 @@ impl SimWorld {
 
     /// Contact state of every link (index = model body), after the last step.
     pub fn contacts(&self) -> &[LinkContact] {
-        &self.contacts
+        &self.book.contacts
     }
     pub fn link_contact(&self, body: usize) -> &LinkContact {
-        &self.contacts[body]
+        &self.book.contacts[body]
     }
     pub fn is_touching(&self, body: usize) -> bool {
-        self.contacts[body].touching
+        self.book.contacts[body].touching
     }
     /// Touches that started or ended during the last step.
     pub fn touch_events(&self) -> &[TouchEvent] {
-        &self.events
+        &self.book.events
     }
 
     /// World placement of the URDF link frame of `body`, read from rapier.

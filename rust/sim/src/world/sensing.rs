@@ -4,7 +4,7 @@
 use rapier3d_f64::utils::OrthonormalBasis;
 
 use super::SimWorld;
-use crate::contact::{diff_touches, ContactPoint, Contactee};
+use crate::contact::{ContactPoint, Contactee};
 use crate::convert::vec_from_r;
 use crate::robot::{ROBOT_TAG, SCENE_TAG};
 
@@ -13,12 +13,9 @@ const INDEX_MASK: u128 = (1u128 << 64) - 1;
 impl SimWorld {
     /// Rebuilds the per-link contact reports and the touch events from rapier's manifolds.
     pub(super) fn gather_contacts(&mut self) {
-        for c in &mut self.contacts {
-            c.clear();
-        }
-        std::mem::swap(&mut self.touching, &mut self.touching_prev);
-        self.touching.clear();
-        self.events.clear();
+        // Out of `self` while the manifolds are read (moved back at the end: no allocation).
+        let mut book = std::mem::take(&mut self.book);
+        book.begin();
         let inv_dt = 1.0 / self.params.dt;
         let touch = self.params.touch_distance;
         for pair in self.world.narrow_phase.contact_pairs() {
@@ -52,28 +49,14 @@ impl SimWorld {
                             continue;
                         }
                         let (Some(Contactee::Link(b)), Some(other)) = (who, other) else { continue };
-                        let force = f1 * sign;
-                        let normal = -nn * sign;
-                        let lc = &mut self.contacts[b];
-                        lc.touching = true;
-                        let nf = imp * inv_dt;
-                        lc.points.push(ContactPoint { point, normal, force, normal_force: nf, distance: pt.dist, other });
-                        lc.normal_force += nf;
-                        if !self.touching.contains(&(b, other)) {
-                            self.touching.push((b, other));
-                        }
+                        let (force, normal) = (f1 * sign, -nn * sign);
+                        book.add(b, ContactPoint { point, normal, force, normal_force: imp * inv_dt, distance: pt.dist, other });
                     }
                 }
             }
         }
-        // Wrenches about each link origin (world axes).
-        for b in 0..self.contacts.len() {
-            if self.contacts[b].touching {
-                let o = self.link_placement(b).trans;
-                self.contacts[b].sum_wrench(o);
-            }
-        }
-        diff_touches(&mut self.touching, &self.touching_prev, &mut self.events);
+        book.finish(|b| self.link_placement(b).trans);
+        self.book = book;
     }
 }
 

@@ -41,12 +41,7 @@ impl SimWorld {
         self.steps = 0;
         self.pushes.clear();
         self.diverged = None;
-        for c in &mut self.contacts {
-            c.clear();
-        }
-        self.touching.clear();
-        self.touching_prev.clear();
-        self.events.clear();
+        self.book.clear();
         self.write_state(q, v)?;
         self.read_state();
         self.v_prev.copy_from(&self.v);
