@@ -172,7 +172,7 @@ mod tests {
 }
 
 #[cfg(test)]
-mod brute_force {
+pub(crate) mod brute_force {
     use super::*;
     use rand::{Rng, SeedableRng};
 

@@ -12,19 +12,29 @@
 //!
 //! `K` depends on the base placement, but expressed in world axes at the world
 //! origin it only depends on where the contacts are. Its facets are therefore
-//! computed in world coordinates ([`crate::cone::facets`]) when the contacts
-//! change, or move by more than [`FACET_REFRESH`] from where the facets were
-//! computed, and mapped to base coordinates each tick: `a_base ~ X^T a_world`
-//! for the force map `X` from base to world. The facets cost milliseconds with
-//! four contacts (64 generators, ~550 facets), against ~0.1 ms for the rest of
-//! the tick, and in the closed loop the hands on a wall slide and turn by
-//! millimetres and milliradians per tick, so they are then recomputed almost
-//! every tick: [`crate::Controller::set_robustness`] lets a caller compute the
-//! criterion only on the ticks it reads.
+//! computed in world coordinates when the contacts change, or move by more than
+//! [`FACET_REFRESH`] from where the facets were computed, and mapped to base
+//! coordinates each tick: `a_base ~ X^T a_world` for the force map `X` from
+//! base to world.
+//!
+//! The value of (46) is exactly that of the facets, inside and outside `K`
+//! (outside, the most violated facet's signed distance, which is not the
+//! Euclidean distance to `K`), so the facets are enumerated every time the
+//! contacts move, and in the closed loop the hands on a wall slide and turn by
+//! millimetres and milliradians per tick, so that is almost every tick. They
+//! come from the double description of [`crate::wrench_cone::WrenchCone`]
+//! (four planar contacts: 64 generators in R^6, ~350-700 facets), in
+//! preallocated storage reused from tick to tick, with the candidate pairs and
+//! the adjacency test on a transposed incidence index, and the contacts
+//! interleaved in the insertion order; [`crate::cone::facets`] is the general
+//! reference it is tested against. [`crate::Controller::set_robustness`] lets
+//! a caller compute the criterion only on the ticks it reads.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix6, Vector3, Vector6};
 
 use contactgym_dynamics::spatial::Se3;
+
+use crate::wrench_cone::WrenchCone;
 
 /// Centre of pressure of vertex normal forces on one plane (eq. (41)), from
 /// `(vertex, normal force)` pairs.
@@ -62,8 +72,8 @@ pub const FACET_REFRESH: f64 = 1e-3;
 pub struct Robustness {
     /// Generator wrenches (world axes, world origin) the facets were computed for.
     key: Vec<Vector6<f64>>,
-    /// Unit facet normals in scaled world coordinates (`None`: empty interior).
-    facets: Option<Vec<DVector<f64>>>,
+    /// Facets in scaled world coordinates, and the workspace that computes them.
+    cone: WrenchCone,
     length: f64,
     /// How many times the facets were computed.
     refreshes: usize,
@@ -77,23 +87,29 @@ impl Robustness {
 
     /// Updates the cached facets if the generator wrenches moved by more than
     /// [`FACET_REFRESH`], then returns the criterion for `psi_base` (the base
-    /// wrench in base axes) with the base at `base`.
-    /// NaN (not computed) with more than [`crate::cone::MAX_GENERATORS`] generators.
+    /// wrench in base axes) with the base at `base`: 0 when the generators do
+    /// not span R^6 (no interior), +inf when their cone is all of R^6 (no
+    /// facet), NaN (not computed) with more than
+    /// [`crate::wrench_cone::MAX_GENERATORS`] generators.
     pub fn evaluate(&mut self, generators: &[Vector6<f64>], base: &Se3, psi_base: &Vector6<f64>, length: f64) -> f64 {
-        if generators.len() > crate::cone::MAX_GENERATORS {
+        let n = generators.len();
+        if n > crate::wrench_cone::MAX_GENERATORS {
             return f64::NAN;
         }
-        let moved = self.key.len() != generators.len()
+        let moved = self.key.len() != n
             || self.length != length
             || self.key.iter().zip(generators).any(|(a, b)| (a - b).norm() > FACET_REFRESH * (1.0 + b.norm()));
         if moved {
-            let g = DMatrix::from_fn(6, generators.len(), |r, c| scaled(&generators[c], length)[r]);
-            self.facets = if generators.is_empty() { None } else { crate::cone::facets(&g, 1e-9) };
-            self.key = generators.to_vec();
+            // Contacts interleaved (each one's generators are consecutive, 16 for a
+            // rectangle): the intermediate cones of the double description stay smaller.
+            let order = (0..INTERLEAVE).flat_map(|r| (r..n).step_by(INTERLEAVE));
+            self.cone.compute(order.map(|j| scaled(&generators[j], length).into()), 1e-9);
+            self.key.clear();
+            self.key.extend_from_slice(generators);
             self.length = length;
             self.refreshes += 1;
         }
-        let Some(facets) = &self.facets else { return 0.0 };
+        let Some(facets) = self.cone.facets() else { return 0.0 };
         // a_w . S X psi_b = (X^T S a_w) . psi_b; distances in the scaled base coordinates.
         // Normals in scaled base coordinates: S^-1 X^T S a, with S = diag(1, 1/L).
         let s = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, 1.0 / length, 1.0 / length, 1.0 / length));
@@ -103,9 +119,12 @@ impl Robustness {
         facets
             .iter()
             .map(|a| {
-                let nb = map * Vector6::from_column_slice(a.as_slice());
+                let nb = map * Vector6::from(*a);
                 nb.dot(&psi) / nb.norm()
             })
             .fold(f64::INFINITY, f64::min)
     }
 }
+
+/// Stride of the insertion order of the generators (see [`Robustness::evaluate`]).
+const INTERLEAVE: usize = 16;

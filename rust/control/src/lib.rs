@@ -15,6 +15,7 @@ pub mod reference;
 pub mod stacks;
 pub mod supervisor;
 pub mod task;
+pub mod wrench_cone;
 
 pub use contact::{Contact, ContactPhase, ContactSpec};
 pub use controller::{effort_scaled_armature, ControlOutput, ControlStatus, Controller, ControllerParams, LevelKind};

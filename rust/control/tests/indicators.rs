@@ -8,6 +8,9 @@
 //!     foot, two feet, and two feet plus a hand on a wall; with the base at the
 //!     identity, and at a general placement (invariance under the documented
 //!     base/world force transform); and end to end on the controller's output.
+//!     With four planar contacts (two feet, two hands on walls or tables), the
+//!     fast facets of [`Robustness::evaluate`] against the reference double
+//!     description `cone::facets` on 1000 random cases.
 //! (b) Proposition VI.1: on a flat floor, feasibility of `f_perp >= 0` under the
 //!     reduced contact equations (38) is equivalent to the ZMP being inside the
 //!     foot rectangle, on random wrenches.
@@ -18,7 +21,7 @@ use contactgym_control::indicators::{zmp, Robustness, FACET_REFRESH};
 use contactgym_control::ContactSpec;
 use contactgym_dynamics::spatial::Se3;
 use contactgym_hqp::{ActiveSetSolver, Backend, Hierarchy, Level, Options};
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix5, Rotation3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix5, Matrix6, Rotation3, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -394,4 +397,113 @@ fn facets_are_cached_until_a_generator_moves_beyond_the_threshold() {
     assert_eq!(rob.refreshes(), 2);
     assert_eq!(r1, Robustness::default().evaluate(&moved, &Se3::identity(), &psi, 1.0));
     assert!(r1 != r0);
+}
+
+/// Two feet on the ground and two hands, each on a wall (normal horizontal,
+/// facing the robot) or a table (normal up), at random placements, with random
+/// friction coefficients and hand sizes: 4 planar contacts, 64 generators.
+fn four_planar_contacts(rng: &mut Rng8) -> Vec<Vector6<f64>> {
+    let mut gens = Vec::new();
+    for side in [1.0, -1.0] {
+        let spec = ContactSpec::rectangle("foot", 0, Se3::identity(), 0.22, 0.13, rng.random_range(0.2..1.2));
+        let p = Vector3::new(rng.random_range(-0.2..0.2), side * rng.random_range(0.05..0.25), 0.0);
+        gens.extend(contact_generators(&spec, &Se3::new(yaw(rng.random_range(-0.5..0.5)), p)));
+    }
+    for side in [1.0, -1.0] {
+        let (lx, ly) = (rng.random_range(0.04..0.12), rng.random_range(0.03..0.1));
+        let spec = ContactSpec::rectangle("hand", 0, Se3::identity(), lx, ly, rng.random_range(0.2..1.2));
+        let wall_yaw = rng.random_range(-1.2..1.2);
+        let surface = if rng.random_bool(0.5) {
+            // A wall in front of the robot, turned by wall_yaw about z: the reaction pushes back.
+            yaw(wall_yaw) * Matrix3::from_columns(&[Vector3::z(), Vector3::y(), -Vector3::x()])
+        } else {
+            yaw(wall_yaw)
+        };
+        let tilt = *Rotation3::from_euler_angles(rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2), rng.random_range(-3.0..3.0)).matrix();
+        let p = Vector3::new(rng.random_range(-0.2..0.7), side * rng.random_range(0.0..0.6), rng.random_range(0.5..1.4));
+        gens.extend(contact_generators(&spec, &Se3::new(surface * tilt, p)));
+    }
+    gens
+}
+
+/// The reference facets: the general double description (`cone::facets`,
+/// scaled world coordinates, generators in their given order), normals mapped
+/// to scaled base coordinates and normalized; `None` without interior.
+fn reference_facets(gens: &[Vector6<f64>], base: &Se3, l: f64) -> Option<Vec<Vector6<f64>>> {
+    let g = DMatrix::from_fn(6, gens.len(), |r, c| scaled(&gens[c], l)[r]);
+    let facets = contactgym_control::cone::facets(&g, 1e-9)?;
+    let x = Matrix6::from_fn(|r, c| force_map(base, &Vector6::from_fn(|i, _| if i == c { 1.0 } else { 0.0 }))[r]);
+    let s = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, 1.0 / l, 1.0 / l, 1.0 / l));
+    let s_inv = Matrix6::from_diagonal(&Vector6::new(1.0, 1.0, 1.0, l, l, l));
+    let map = s_inv * x.transpose() * s;
+    Some(facets.iter().map(|a| (map * Vector6::from_column_slice(a.as_slice())).normalize()).collect())
+}
+
+/// `[f; n L]`, the inverse of [`scaled`].
+fn unscaled(w: &Vector6<f64>, l: f64) -> Vector6<f64> {
+    Vector6::new(w[0], w[1], w[2], w[3] * l, w[4] * l, w[5] * l)
+}
+
+#[test]
+fn four_planar_contacts_match_the_reference_facets_on_1000_cases() {
+    let mut rng = Rng8::seed_from_u64(17);
+    // One workspace for all cases: every case is a fresh enumeration (the contacts moved).
+    let mut rob = Robustness::default();
+    let (mut inside, mut outside, mut everything) = (0, 0, 0);
+    let mut worst = 0.0f64;
+    for case in 0..1000 {
+        let gens = four_planar_contacts(&mut rng);
+        let rot = *Rotation3::from_euler_angles(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(-3.0..3.0)).matrix();
+        let base = Se3::new(rot, Vector3::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(0.6..1.0)));
+        let l = if case % 2 == 0 { 1.0 } else { 0.5 };
+        let facets = reference_facets(&gens, &base, l).expect("four planar contacts span R^6");
+        let inside_b = force_map_inv(&base, &random_inside(&gens, &mut rng, case % 5 == 1));
+        let psi_b = match case % 5 {
+            // Inside (dense or sparse combinations).
+            0 | 1 => inside_b,
+            // Anywhere, mostly outside.
+            2 => inside_b + random_unit(&mut rng) * rng.random_range(0.0..800.0),
+            // Within 1e-6 |psi| of the closest facet's hyperplane, on either side.
+            _ => {
+                let ps = scaled(&inside_b, l);
+                let (r, a) = facet_distance(&facets, &ps);
+                unscaled(&(ps - a * (r + rng.random_range(-1e-6..1e-6) * ps.norm())), l)
+            }
+        };
+        let ps = scaled(&psi_b, l);
+        let r_ref = facet_distance(&facets, &ps).0;
+        let r = rob.evaluate(&gens, &base, &psi_b, l);
+        if r_ref == f64::INFINITY {
+            // The contacts can produce any wrench: no facet.
+            assert_eq!(r, r_ref, "case {case}: no reference facet");
+            everything += 1;
+            continue;
+        }
+        let err = (r - r_ref).abs() / ps.norm();
+        worst = worst.max(err);
+        assert!(err <= 1e-9, "case {case}: {r} vs the reference facets {r_ref} (|psi| = {:.3e})", ps.norm());
+        if r_ref > 0.0 { inside += 1 } else { outside += 1 }
+    }
+    assert_eq!(rob.refreshes(), 1000);
+    println!("1000 cases ({inside} inside, {outside} outside, 400 of them near the boundary, {everything} cones that are all of R^6): worst |r - r_ref| / |psi| = {worst:.2e}");
+    assert!(inside >= 300 && outside >= 200, "{inside} inside, {outside} outside");
+}
+
+#[test]
+fn cones_without_interior_give_zero_as_the_reference() {
+    // Two point contacts (8 generators, no moment about the line through them) and one foot
+    // with frictionless vertices (4 generators): neither spans R^6.
+    let hand = ContactSpec::point("hand", 0, Se3::identity(), 0.6);
+    let mut two_points = contact_generators(&hand, &Se3::new(Matrix3::identity(), Vector3::new(0.1, 0.2, 0.0)));
+    two_points.extend(contact_generators(&hand, &Se3::new(yaw(0.3), Vector3::new(-0.1, -0.2, 0.0))));
+    let mut frictionless = foot("l");
+    frictionless.mu = 0.0;
+    frictionless.generators = 1;
+    let flat = contact_generators(&frictionless, &Se3::identity());
+    let mut rob = Robustness::default();
+    for gens in [two_points, flat] {
+        let psi = Vector6::new(1.0, -2.0, 300.0, 0.5, 0.2, 0.1);
+        assert!(reference_facets(&gens, &Se3::identity(), 1.0).is_none());
+        assert_eq!(rob.evaluate(&gens, &Se3::identity(), &psi, 1.0), 0.0);
+    }
 }
