@@ -6,7 +6,9 @@
 //! * [`hqp`]: the native active-set solver (cold and warm) and the clarabel
 //!   cascade on the stored corpus of controller hierarchies;
 //! * [`controller`]: the whole controller tick on a reference stack of
-//!   `contactgym_control::stacks`, following the controller's own motion.
+//!   `contactgym_control::stacks`, following the controller's own motion;
+//! * [`robustness`]: the robustness criterion VI-C with four planar contacts,
+//!   fresh evaluations, and the reference facet enumeration on the same contacts.
 //!
 //! Each call times for about `seconds` per result and returns [`Record`]s; bad
 //! input is a [`BenchError::Input`], a failed computation a [`BenchError::Failed`].
@@ -22,6 +24,9 @@ use contactgym_hqp::corpus::{self, CorpusProblem};
 use contactgym_hqp::{cascade, ActiveSetSolver, Options};
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
+
+mod robustness;
+pub use robustness::{four_planar_contacts, robustness, SCENES};
 
 /// Every dynamics and controller benchmark runs at least this many timed calls,
 /// whatever `seconds` is.
