@@ -17,18 +17,21 @@
 //! coordinates each tick: `a_base ~ X^T a_world` for the force map `X` from
 //! base to world.
 //!
-//! The value of (46) is exactly that of the facets, inside and outside `K`
-//! (outside, the most violated facet's signed distance, which is not the
-//! Euclidean distance to `K`), so the facets are enumerated every time the
-//! contacts move, and in the closed loop the hands on a wall slide and turn by
+//! The criterion of (46) is defined by the facets, inside and outside `K`
+//! (outside, it is the most violated facet's signed distance, which is not the
+//! Euclidean distance to `K`), so the facets are enumerated again every time
+//! the contacts move; in the closed loop the hands on a wall slide and turn by
 //! millimetres and milliradians per tick, so that is almost every tick. They
 //! come from the double description of [`crate::wrench_cone::WrenchCone`]
-//! (four planar contacts: 64 generators in R^6, ~350-700 facets), in
-//! preallocated storage reused from tick to tick, with the candidate pairs and
-//! the adjacency test on a transposed incidence index, and the contacts
-//! interleaved in the insertion order; [`crate::cone::facets`] is the general
-//! reference it is tested against. [`crate::Controller::set_robustness`] lets
-//! a caller compute the criterion only on the ticks it reads.
+//! (four planar contacts: 64 generators in R^6, ~250-800 facets) in storage
+//! reused from tick to tick, with the candidate pairs and the adjacency test on
+//! a transposed incidence index, the contacts interleaved in the insertion
+//! order. A fresh evaluation with four planar contacts costs about a
+//! millisecond on the shared 2-core machine, a ninth of the general
+//! [`crate::cone::facets`] it is tested against (`cargo bench -p
+//! contactgym-bench --bench robustness`, one run);
+//! [`crate::Controller::set_robustness`] lets a caller compute the criterion
+//! only on the ticks it reads.
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 

@@ -13,6 +13,9 @@
 //! * the combinatorial adjacency test (two rays are adjacent iff no third ray's
 //!   zero set contains their common one) on the same index: a few word
 //!   operations per generator of the common set instead of a scan of all rays.
+//!
+//! The generators are added in the order given: the caller chooses it (see
+//! [`crate::indicators::Robustness::evaluate`]).
 
 use std::ops::{BitAnd, BitOr};
 
@@ -109,8 +112,8 @@ struct Workspace<B> {
     neg: Vec<u32>,
     /// Bit set of the rays of the larger side of the new hyperplane.
     mask: Vec<u64>,
-    /// Transposed incidence: for generator `j`, words `j * words..(j + 1) * words`
-    /// hold the bit set of the rays whose zero set contains `j`.
+    /// Transposed incidence: word `w * n + g` is the bit set of the rays
+    /// `64 w..64 w + 63` whose zero set contains generator `g`.
     index: Vec<u64>,
 }
 
@@ -182,9 +185,9 @@ impl<B: Bits> Workspace<B> {
                 self.next.push(*a, z | bit);
             }
         }
-        if !self.neg.is_empty() {
+        if !self.neg.is_empty() && !self.pos.is_empty() {
             self.index_rays(gens.len());
-            self.combine(bit);
+            self.combine(bit, gens.len());
         }
         std::mem::swap(&mut self.rays, &mut self.next);
     }
@@ -193,11 +196,12 @@ impl<B: Bits> Workspace<B> {
     fn index_rays(&mut self, n: usize) {
         let words = self.rays.zero.len().div_ceil(64);
         self.index.clear();
-        self.index.resize(n * words, 0);
+        self.index.resize(words * n, 0);
         for (i, &z) in self.rays.zero.iter().enumerate() {
+            let row = (i / 64) * n;
             let mut rest = z;
             while let Some((g, r)) = rest.pop() {
-                self.index[g * words + i / 64] |= 1 << (i % 64);
+                self.index[row + g] |= 1 << (i % 64);
                 rest = r;
             }
         }
@@ -205,37 +209,42 @@ impl<B: Bits> Workspace<B> {
 
     /// The new rays: combinations of the adjacent (positive, negative) pairs.
     /// For each ray of the smaller side, the rays of the other side sharing at
-    /// least `D - 2` generators with it are found on the index at once (a
+    /// least `D - 2` generators with it are found on the index, 64 at a time (a
     /// bit-sliced count, saturating at 4, of the generator bit sets of its zero
     /// set), then tested for adjacency.
-    fn combine(&mut self, bit: B) {
+    fn combine(&mut self, bit: B, n: usize) {
         let words = self.rays.zero.len().div_ceil(64);
-        let (outer, inner) = if self.pos.len() <= self.neg.len() { (&self.pos, &self.neg) } else { (&self.neg, &self.pos) };
+        let pos_outer = self.pos.len() <= self.neg.len();
+        let (outer, inner) = if pos_outer { (&self.pos, &self.neg) } else { (&self.neg, &self.pos) };
         self.mask.clear();
         self.mask.resize(words, 0);
         for &i in inner {
             self.mask[i as usize / 64] |= 1 << (i % 64);
         }
+        let mut gens = [0u8; MAX_GENERATORS];
         for &o in outer {
             let zo = self.rays.zero[o as usize];
-            for w in 0..words {
+            let ng = members(zo, &mut gens);
+            for (w, &mw) in self.mask.iter().enumerate() {
+                if mw == 0 {
+                    continue;
+                }
+                let row = &self.index[w * n..(w + 1) * n];
                 let (mut c1, mut c2, mut c4) = (0u64, 0u64, 0u64);
-                let mut rest = zo;
-                while let Some((g, r)) = rest.pop() {
-                    let x = self.index[g * words + w];
+                for &g in &gens[..ng] {
+                    let x = row[g as usize];
                     let carry = c1 & x;
                     c1 ^= x;
                     c4 |= c2 & carry;
                     c2 ^= carry;
-                    rest = r;
                 }
-                let mut cand = c4 & self.mask[w];
+                let mut cand = c4 & mw;
                 while cand != 0 {
                     let i = w * 64 + cand.trailing_zeros() as usize;
                     cand &= cand - 1;
-                    let (p, m) = if self.pos.len() <= self.neg.len() { (o as usize, i) } else { (i, o as usize) };
+                    let (p, m) = if pos_outer { (o as usize, i) } else { (i, o as usize) };
                     let common = zo & self.rays.zero[i];
-                    if !self.adjacent(common, p, m, words) {
+                    if !adjacent(&self.index, n, words, common, p, m) {
                         continue;
                     }
                     let (vp, vm) = (self.vals[p], self.vals[m]);
@@ -249,29 +258,42 @@ impl<B: Bits> Workspace<B> {
             }
         }
     }
+}
 
-    /// Whether rays `p` and `m` with common zero set `common` are adjacent: no
-    /// other ray's zero set contains `common` (the rays in every generator's
-    /// bit set of the index, intersected, are only `p` and `m`).
-    fn adjacent(&self, common: B, p: usize, m: usize, words: usize) -> bool {
-        (0..words).all(|w| {
-            let mut acc = !0u64;
-            let mut rest = common;
-            while let Some((g, r)) = rest.pop() {
-                acc &= self.index[g * words + w];
-                if acc == 0 {
-                    return true;
-                }
-                rest = r;
-            }
-            for k in [p, m] {
-                if k / 64 == w {
-                    acc &= !(1 << (k % 64));
-                }
-            }
-            acc == 0
-        })
+/// The generators of `set`, in `out`; returns how many.
+fn members<B: Bits>(set: B, out: &mut [u8; MAX_GENERATORS]) -> usize {
+    let (mut k, mut rest) = (0, set);
+    while let Some((g, r)) = rest.pop() {
+        out[k] = g as u8;
+        k += 1;
+        rest = r;
     }
+    k
+}
+
+/// Whether rays `p` and `m` with common zero set `common` are adjacent: no
+/// other ray's zero set contains `common` (the rays in every generator's bit
+/// set of the index, `words` words of `n` generators, intersected, are only `p`
+/// and `m`).
+fn adjacent<B: Bits>(index: &[u64], n: usize, words: usize, common: B, p: usize, m: usize) -> bool {
+    let mut gens = [0u8; MAX_GENERATORS];
+    let ng = members(common, &mut gens);
+    (0..words).all(|w| {
+        let row = &index[w * n..(w + 1) * n];
+        let mut acc = !0u64;
+        for &g in &gens[..ng] {
+            acc &= row[g as usize];
+            if acc == 0 {
+                return true;
+            }
+        }
+        for k in [p, m] {
+            if k / 64 == w {
+                acc &= !(1 << (k % 64));
+            }
+        }
+        acc == 0
+    })
 }
 
 fn dot(a: &[f64; D], b: &[f64; D]) -> f64 {
