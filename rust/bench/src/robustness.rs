@@ -109,3 +109,22 @@ pub fn robustness(seconds: f64) -> Result<Vec<Record>> {
         Record { name: "control.robustness.reference".into(), model, size, timing: reference },
     ])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_name_the_size_and_time_positive() {
+        let recs = robustness(0.01).unwrap();
+        let names: Vec<&str> = recs.iter().map(|r| r.name.as_str()).collect();
+        assert_eq!(names, ["control.robustness", "control.robustness.reference"]);
+        for r in &recs {
+            assert!(r.timing.n >= MIN_ITERS && r.timing.median_us > 0.0, "{}: {:?}", r.name, r.timing);
+            let size = |k: &str| r.size.iter().find(|(n, _)| *n == k).map(|(_, v)| *v).unwrap();
+            assert_eq!((size("contacts"), size("generators"), size("scenes")), (4, 64, SCENES));
+            assert!(size("facets_min") >= 100 && size("facets_max") >= size("facets_min"));
+        }
+        assert!(matches!(robustness(0.0), Err(crate::BenchError::Input(_))));
+    }
+}
