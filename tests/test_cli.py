@@ -42,7 +42,8 @@ def test_bench_json_schema_and_positive_numbers():
     assert isinstance(machine["cores"], int) and machine["cores"] >= 1
 
     results = report["results"]
-    assert {r["name"] for r in results} >= DYNAMICS | HQP | {"controller.tick", "closed_loop.standing", "env.step"}
+    assert {r["name"] for r in results} >= DYNAMICS | HQP | {
+        "controller.tick", "control.robustness", "control.robustness.reference", "closed_loop.standing", "env.step"}
     model = contactgym.Model.from_urdf(str(HUMANOID))
     for r in results:
         assert set(r) >= {"name", "model", "size", "mean_us", "median_us", "p99_us", "n"}, r
@@ -57,6 +58,8 @@ def test_bench_json_schema_and_positive_numbers():
         elif r["name"] == "controller.tick":
             assert r["model"].startswith(("humanoid stack (a)", "talos_reduced stack (b)")), r
             assert r["size"]["nv"] >= model.nv and r["size"]["variables"] > r["size"]["nv"], r
+        elif r["name"].startswith("control.robustness"):
+            assert r["size"]["contacts"] == 4 and r["size"]["generators"] == 64, r
         elif r["name"] == "closed_loop.standing":
             assert r["rtf"] > 0 and r["per_s"] > 0 and r["size"]["contacts"] == 2, r
         elif r["name"] == "env.step":

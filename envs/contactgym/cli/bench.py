@@ -11,7 +11,9 @@ The ``dynamics`` suite runs on each model; the ``hqp`` suite runs on the
 stored corpus of controller-shaped hierarchies (``rust/hqp/benches/data`` in
 the repository, or ``$CONTACTGYM_HQP_CORPUS``); the ``controller`` suite times
 the whole control tick (``controller.tick``) on the reference stacks (a)
-(humanoid) and (b) (talos_reduced); ``closed_loop`` the standing robot under
+(humanoid) and (b) (talos_reduced) and the robustness criterion VI-C with four
+planar contacts (``control.robustness``, facets afresh on every call, and
+``control.robustness.reference``, the reference facet enumeration); ``closed_loop`` the standing robot under
 the controller (``closed_loop.standing``, with ``rtf``, the real-time factor)
 and ``envs`` one agent step of each environment (``env.step``, with ``per_s``,
 agent steps per second on one core, and ``rtf``), both on each physics engine
@@ -133,6 +135,7 @@ def run_bench(
             else:
                 profile = profile_file("talos_reduced")
                 results.extend(_core.bench_controller(str(talos), str(profile), "talos_reduced", "b", seconds))
+            results.extend(_core.bench_robustness(seconds))
         if "closed_loop" in suites:
             from contactgym.bench_envs import bench_closed_loop
 

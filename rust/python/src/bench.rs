@@ -1,4 +1,5 @@
-//! `_core.bench_dynamics`, `_core.bench_hqp`, `_core.bench_controller`: the suites
+//! `_core.bench_dynamics`, `_core.bench_hqp`, `_core.bench_controller`,
+//! `_core.bench_robustness`: the suites
 //! of `contactgym_bench`, run with the GIL released, each result a dict in the
 //! format of the design notes: `{"name", "model", "size", "mean_us", "median_us",
 //! "p99_us", "n"}`.
@@ -66,9 +67,20 @@ fn bench_controller<'py>(
     to_py(py, r)
 }
 
+/// See `contactgym_bench::robustness`: the robustness criterion VI-C with four
+/// planar contacts, facets computed afresh on every call, and the reference
+/// `cone::facets` on the same placements.
+#[pyfunction]
+#[pyo3(signature = (seconds))]
+fn bench_robustness<'py>(py: Python<'py>, seconds: f64) -> PyResult<Bound<'py, PyList>> {
+    let r = py.detach(|| contactgym_bench::robustness(seconds));
+    to_py(py, r)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench_dynamics, m)?)?;
     m.add_function(wrap_pyfunction!(bench_hqp, m)?)?;
     m.add_function(wrap_pyfunction!(bench_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_robustness, m)?)?;
     Ok(())
 }
