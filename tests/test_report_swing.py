@@ -81,7 +81,7 @@ def test_feet_zmp_ignores_the_hand_and_saturation_share():
 def test_back_saturation_evidence():
     """The evidence report A gives for a backward fall, on synthetic samples: the
     first sample at the back edge after the swing starts, the hand idle on 2 of the 3
-    back-saturated samples, the CoM's start and rearmost positions."""
+    back-saturated samples, the CoM at the start and 1 s before the end."""
     r = dict(
         t=np.array([-0.1, 0.0, 0.5, 1.0, 1.5, 2.0]),
         zmp_x=np.array([-0.02, 0.0, -0.0199, -0.02, 0.01, -0.0196]),
@@ -92,4 +92,5 @@ def test_back_saturation_evidence():
     ev = back_saturation_evidence(r)
     assert ev["first_back"] == 0.5
     assert ev["hand_idle"] == pytest.approx(2 / 3)
-    assert (ev["com_start"], ev["com_rearmost"], ev["fall_at"]) == (0.009, -0.05, 2.0)
+    # The CoM 1 s before the last sample (t = 1.0), not at the fall.
+    assert (ev["com_start"], ev["com_before_end"], ev["fall_at"]) == (0.009, -0.02, 2.0)

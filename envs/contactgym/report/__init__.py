@@ -98,8 +98,8 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
             f"contact-force level (38): their ZMP first reaches the squares' back edge {ev['first_back']:.2f} s into the swing,",
             f"and on {100 * ev['hand_idle']:.0f} % of the samples where it is there the hand carries under 1 N. The table is ahead",
             "of the robot and can only push on the hand, and a push there tips the robot further back, so once the",
-            f"feet saturate at the back nothing holds it. The CoM moves from {100 * ev['com_start']:+.1f} cm to {100 * ev['com_rearmost']:+.1f} cm",
-            f"(from the squares' centre) and the robot falls ({swing['3pt-high']['fall']}) {ev['fall_at']:.1f} s into the swing. A hand friction of 0.2 to 0.4 in",
+            f"feet saturate at the back nothing holds it. The CoM drifts back from {100 * ev['com_start']:+.1f} cm to {100 * ev['com_before_end']:+.1f} cm",
+            f"(from the squares' centre, 1 s before the fall) and the robot falls ({swing['3pt-high']['fall']}) {ev['fall_at']:.1f} s into the swing. A hand friction of 0.2 to 0.4 in",
             "the controller (instead of 0.1) does not prevent it.",
         ]
     lines += [

@@ -96,14 +96,17 @@ def back_saturation_evidence(r: dict) -> dict:
     starts: when the feet's ZMP first reaches the squares' back edge (``first_back``,
     s), the share of the back-saturated samples on which the hand carries under 1 N
     in the controller (``hand_idle``: the table ahead can only push, which does not
-    hold a backward fall), the CoM's x from the squares' centre at the start and at
-    its rearmost (m), and the time of the fall."""
+    hold a backward fall), the CoM's x from the squares' centre at the start and one
+    second before the end (m, ``com_before_end``: the drift, not the fall itself),
+    and the time of the fall."""
     swing = r["t"] >= 0
     back = swing & (r["zmp_x"] <= -(r["half_support"] - SATURATION_TOL))
+    before = swing & (r["t"] <= r["t"][-1] - 1.0)
     return dict(
         first_back=float(r["t"][back][0]) if back.any() else None,
         hand_idle=float(np.mean(r["hand_force"][back] < 1.0)) if back.any() else float("nan"),
-        com_start=float(r["com_x"][swing][0]), com_rearmost=float(r["com_x"][swing].min()), fall_at=r["fall_at"],
+        com_start=float(r["com_x"][swing][0]), com_before_end=float(r["com_x"][before][-1]) if before.any() else float("nan"),
+        fall_at=r["fall_at"],
     )
 
 
