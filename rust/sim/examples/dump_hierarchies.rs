@@ -16,20 +16,35 @@
 //!
 //! ```sh
 //! CARGO_TARGET_DIR=target-hqp cargo run --release -p contactgym-sim --example dump_hierarchies -- [OUT_DIR] [WINDOW]
+//! CARGO_TARGET_DIR=target-hqp cargo run --release -p contactgym-sim --example dump_hierarchies -- hard [OUT_DIR]
 //! ```
 //!
 //! `OUT_DIR` defaults to `rust/hqp/benches/data/sequences`; `WINDOW` (ticks per
 //! window, default 10) bounds the file sizes. With `OUT_DIR` = `-` nothing is
 //! written (statistics only).
+//!
+//! `hard`: the *hard ticks* of a WallReach-v0 episode (the environment's recipe, as
+//! `wall_reach_profile`: armature 3e-3 per N m, reach gain kp 300, 5 cm approach,
+//! wall 1.0 m ahead): 0.3 s of standing, a chest push of 180 N for 0.2 s as both
+//! hands start reaching the wall, the hands' touches (both may land in one tick), and 0.5 s after the first
+//! touch the release of the left hand. One window per event (`push/`,
+//! `touch_<contacts>/`, `release/`, `OUT_DIR` defaulting to
+//! `rust/hqp/benches/data/hard`): the tick before the event (the lead-in, solved
+//! cold by a replay) and the [`HARD_TICKS`] ticks from the event on (the first
+//! whose hierarchy has the contact made or broken).
 
 use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use contactgym_control::ControllerParams;
+use contactgym_control::{ContactSpec, ControllerParams, OptionKind};
+use contactgym_dynamics::spatial::Se3;
 use contactgym_dynamics::Model;
 use contactgym_sim::{Episode, EpisodeParams, Scene, SimParams};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
+
+/// Ticks recorded from each event on, in `hard` mode.
+const HARD_TICKS: usize = 5;
 
 /// The humanoid's robot profile, `models/humanoid/humanoid.profile.toml`.
 fn humanoid_profile() -> contactgym_control::RobotProfile {
@@ -108,6 +123,99 @@ fn to_json(name: &str, n: usize, levels: &[(usize, Vec<f64>, Vec<f64>, Vec<f64>)
     s
 }
 
+/// Steps `ep` one tick and keeps that tick's hierarchy.
+fn record(ep: &mut Episode, ticks: &mut Vec<Tick>) -> contactgym_sim::EpisodeStatus {
+    let t = ep.time();
+    let start = Instant::now();
+    let st = ep.step(1).clone();
+    let wall_us = start.elapsed().as_secs_f64() * 1e6;
+    let h = ep.controller().hierarchy();
+    let levels = h.levels.iter().map(|l| (l.a.nrows(), l.a.as_slice().to_vec(), l.lb.as_slice().to_vec(), l.ub.as_slice().to_vec())).collect();
+    let r = ep.records();
+    ticks.push(Tick { time: t, wall_us, solve_iterations: *r.iterations.last().unwrap_or(&0), hierarchy: (h.n, levels) });
+    st
+}
+
+/// Writes `ticks[range]` as the window `label` under `out_dir`; returns its size in bytes.
+fn write_window(out_dir: &str, label: &str, ticks: &[Tick], range: std::ops::Range<usize>) -> usize {
+    let dir = format!("{out_dir}/{label}");
+    std::fs::create_dir_all(&dir).expect("output directory");
+    let mut bytes = 0;
+    for i in range {
+        let t = &ticks[i];
+        let name = format!("{label}_t{i:04}");
+        let text = to_json(&name, t.hierarchy.0, &t.hierarchy.1);
+        bytes += text.len();
+        std::fs::write(format!("{dir}/{name}.json"), text).expect("write");
+    }
+    bytes
+}
+
+/// The `hard` mode (see the module documentation).
+fn hard(model: Arc<Model>, out_dir: &str) {
+    let mut params = EpisodeParams { control_dt: 0.01, physics_dt: 0.005, failed_ticks: 50, robustness_every: 10, ..Default::default() };
+    params.sim.self_collisions = false;
+    params.controller.forces_first = true;
+    params.sim.armature = contactgym_control::effort_scaled_armature(&model, 3e-3);
+    let d = 1.0;
+    let scene = Scene::from_toml_str(&format!("name=\"w\"\n[floor]\nfriction=0.8\n[[wall]]\ndistance={d}\nheight=2.0\nyaw=0.0\nwidth=3.0\nthickness=0.1\nfriction=0.7\n")).expect("wall scene");
+    let mut ep = Episode::new(model.clone(), &humanoid_profile(), &scene, params).expect("episode");
+    let mut ticks: Vec<Tick> = Vec::new();
+    for _ in 0..30 {
+        record(&mut ep, &mut ticks);
+    }
+    let chest = model.body_id("chest").expect("chest body");
+    ep.push(chest, Vector3::zeros(), Vector3::new(180.0, 0.0, 0.0), 0.2).expect("push");
+    ep.supervisor_mut().options.params.reach_gain = (300.0, 300.0, 0.0);
+    for t in ["com", "chest"] {
+        let _ = ep.controller_mut().remove_task(t);
+    }
+    for (side, y) in [("l", 0.25), ("r", -0.25)] {
+        let frame = format!("{side}_gripper_pad");
+        let pad = model.frame_id(&frame).expect("gripper pad");
+        let spec = ContactSpec::rectangle(&format!("{side}_hand"), pad, Se3::identity(), 0.05, 0.05, 0.7);
+        let target = Se3::new(Matrix3::new(0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0), Vector3::new(d, y, 1.15));
+        ep.supervisor_mut().start_option(OptionKind::Reach { frame, target, approach: 0.05, contact: spec }, 20, 3.0).expect("reach");
+    }
+    // Events: (label, first tick of the event). A contact made or broken
+    // after tick i is in the hierarchy of tick i + 1 on.
+    let mut events = vec![("push".to_string(), ticks.len())];
+    let mut release_at = None;
+    let names = |ep: &Episode| ep.controller().contacts().iter().map(|c| c.spec.name.clone()).collect::<Vec<_>>();
+    for _ in 0..300 {
+        let before = names(&ep);
+        let st = record(&mut ep, &mut ticks);
+        if !st.is_running() {
+            println!("episode ended at t = {:.2} s: {st:?}", ep.time());
+            break;
+        }
+        let i = ticks.len() - 1;
+        let after = names(&ep);
+        let made: Vec<&String> = after.iter().filter(|c| !before.contains(c)).collect();
+        if !made.is_empty() {
+            println!("tick {i}: contacts {before:?} -> {after:?}");
+            events.push((format!("touch_{}", made.iter().map(|c| c.as_str()).collect::<Vec<_>>().join("_")), i + 1));
+            release_at.get_or_insert(i + 50);
+        } else if after.len() < before.len() {
+            println!("tick {i}: contacts {before:?} -> {after:?}");
+            events.push(("release".to_string(), i + 1));
+        }
+        if release_at == Some(i) {
+            ep.supervisor_mut().start_option(OptionKind::Release { contact: "l_hand".to_string() }, 20, 1.0).expect("release");
+        }
+        if events.last().is_some_and(|e| e.0 == "release") && i >= events.last().expect("events").1 + HARD_TICKS {
+            break;
+        }
+    }
+    for (label, e) in &events {
+        let range = e - 1..(e + HARD_TICKS).min(ticks.len());
+        let changes: u32 = ticks[range.clone()].iter().map(|t| t.solve_iterations).sum();
+        let us: f64 = ticks[range.clone()].iter().map(|t| t.wall_us).sum();
+        let bytes = if out_dir == "-" { 0 } else { write_window(out_dir, label, &ticks, range.clone()) };
+        println!("{label}: ticks {range:?}, {changes} active-set changes, {us:.0} us of tick time, {} kB", bytes / 1000);
+    }
+}
+
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() as f64 * p) as usize).min(sorted.len() - 1)]
 }
@@ -115,6 +223,10 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    if args.get(1).is_some_and(|a| a == "hard") {
+        let model = Arc::new(Model::from_urdf_file(&format!("{root}/models/humanoid/humanoid.urdf"), true).expect("humanoid loads"));
+        return hard(model, &args.get(2).cloned().unwrap_or_else(|| format!("{root}/rust/hqp/benches/data/hard")));
+    }
     let out_dir = args.get(1).cloned().unwrap_or_else(|| format!("{root}/rust/hqp/benches/data/sequences"));
     let window: usize = args.get(2).map(|s| s.parse().expect("WINDOW is a tick count")).unwrap_or(10);
 
@@ -131,17 +243,6 @@ fn main() {
     let chest = model.body_id("chest").expect("chest body");
     let (settle, push_s, after) = (50usize, 0.2, 200usize);
     let mut ticks: Vec<Tick> = Vec::new();
-    let record = |ep: &mut Episode, ticks: &mut Vec<Tick>| {
-        let t = ep.time();
-        let start = Instant::now();
-        let st = ep.step(1).clone();
-        let wall_us = start.elapsed().as_secs_f64() * 1e6;
-        let h = ep.controller().hierarchy();
-        let levels = h.levels.iter().map(|l| (l.a.nrows(), l.a.as_slice().to_vec(), l.lb.as_slice().to_vec(), l.ub.as_slice().to_vec())).collect();
-        let r = ep.records();
-        ticks.push(Tick { time: t, wall_us, solve_iterations: *r.iterations.last().unwrap_or(&0), hierarchy: (h.n, levels) });
-        st
-    };
     for _ in 0..settle {
         record(&mut ep, &mut ticks);
     }
@@ -194,15 +295,7 @@ fn main() {
     let quiet = settle.saturating_sub(w);
     for (label, start, len) in [("push_forward", worst, w), ("standing", quiet, w.min(4))] {
         let dir = format!("{out_dir}/{label}");
-        std::fs::create_dir_all(&dir).expect("output directory");
-        let mut bytes = 0;
-        for i in start..start + len {
-            let t = &ticks[i];
-            let name = format!("{label}_t{i:04}");
-            let text = to_json(&name, t.hierarchy.0, &t.hierarchy.1);
-            bytes += text.len();
-            std::fs::write(format!("{dir}/{name}.json"), text).expect("write");
-        }
+        let bytes = write_window(&out_dir, label, &ticks, start..start + len);
         let total: f64 = tick_us[start..start + len].iter().sum();
         let changes: u32 = iters[start..start + len].iter().sum();
         println!("{label}: ticks {start}..{} ({len}, {changes} active-set changes, {total:.0} us of controller time) -> {dir}, {} kB", start + len, bytes / 1000);
