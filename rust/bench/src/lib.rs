@@ -228,7 +228,10 @@ fn hqp_repetitions(p: &CorpusProblem, seconds: f64) -> std::result::Result<usize
 /// warm-started from the previous) and the clarabel cascade (`hqp.clarabel`) on
 /// every `*.json` problem of the corpus directory `corpus_dir` (the repository's
 /// `rust/hqp/benches/data`), for about `seconds` per result. `model` is the
-/// problem name, `size` = `n`, `levels`, `equalities`, `inequalities`.
+/// problem name, `size` = `n`, `levels`, `equalities`, `inequalities`. Then
+/// the hard ticks of `corpus_dir/hard` ([`corpus::bench_hard`]: `hqp.hard.cold`
+/// and `hqp.hard.warm`, and the same without factorization updates,
+/// `*.refactorize`), for about `seconds` per replay set.
 pub fn hqp(corpus_dir: &Path, seconds: f64) -> Result<Vec<Record>> {
     let seconds = check_seconds(seconds)?;
     let problems = corpus::load_dir(corpus_dir).map_err(|e| BenchError::Input(format!("HQP benchmark corpus: {e}")))?;
@@ -239,12 +242,30 @@ pub fn hqp(corpus_dir: &Path, seconds: f64) -> Result<Vec<Record>> {
         let reps = hqp_repetitions(&p, seconds).map_err(solve_error)?;
         let mut one = [p];
         let timings = corpus::bench_corpus(&mut one, reps).map_err(solve_error)?;
-        out.extend(timings.into_iter().map(|t| Record {
-            name: t.name,
-            model: t.model,
-            size: vec![("n", t.size.n), ("levels", t.size.levels), ("equalities", t.size.equalities), ("inequalities", t.size.inequalities)],
-            timing: Timing { n: t.n, mean_us: t.mean_us, median_us: t.median_us, p99_us: t.p99_us },
-        }));
+        out.extend(timings.into_iter().map(hqp_record));
+    }
+    // The hard ticks (after pushes, touches, releases), with and without the
+    // factorization updates, in one run.
+    let hard_dir = corpus_dir.join("hard");
+    if hard_dir.is_dir() {
+        let windows = corpus::load_hard(&hard_dir).map_err(|e| BenchError::Input(format!("HQP hard ticks: {e}")))?;
+        let solve_error = |e: contactgym_hqp::HqpError| BenchError::Failed(format!("HQP hard ticks: {e}"));
+        let t = std::time::Instant::now();
+        corpus::bench_hard(&windows, 1, false).map_err(solve_error)?;
+        let reps = ((seconds / t.elapsed().as_secs_f64().max(1e-9)).ceil() as usize).clamp(1, 1000);
+        for updates in [false, true] {
+            out.extend(corpus::bench_hard(&windows, reps, updates).map_err(solve_error)?.into_iter().map(hqp_record));
+        }
     }
     Ok(out)
+}
+
+/// The record of one HQP timing.
+fn hqp_record(t: corpus::Timing) -> Record {
+    Record {
+        name: t.name,
+        model: t.model,
+        size: vec![("n", t.size.n), ("levels", t.size.levels), ("equalities", t.size.equalities), ("inequalities", t.size.inequalities)],
+        timing: Timing { n: t.n, mean_us: t.mean_us, median_us: t.median_us, p99_us: t.p99_us },
+    }
 }

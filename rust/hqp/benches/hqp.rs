@@ -9,9 +9,17 @@
 //! iteration is one whole sequence (the first, cold, tick excluded from the
 //! per-tick figures printed after it: median, mean and p99 of the solve time
 //! over all replays).
+//!
+//! `hard`: the hard ticks of `benches/data/hard/*` (`dump_hierarchies hard`:
+//! the ticks right after a push, each hand's touch of the wall and a release,
+//! WallReach recipe), with the factorization updates and without them
+//! (`.refactorize`, every active-set change refactorizes), in one run: a
+//! criterion iteration is one warm replay of a window (lead-in included) or
+//! the cold solves of its hard ticks; then the per-tick cold and warm figures
+//! of [`corpus::bench_hard`] over all windows and their ratio are printed.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use contactgym_hqp::corpus::{default_dir, load_dir};
+use contactgym_hqp::corpus::{self, default_dir, load_dir, load_hard};
 use contactgym_hqp::{cascade, ActiveSetSolver, Options};
 use std::hint::black_box;
 use std::time::Instant;
@@ -99,5 +107,54 @@ fn sequences(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, corpus, sequences);
+fn hard(c: &mut Criterion) {
+    let windows = load_hard(&default_dir().join("hard")).expect("the recorded hard ticks load");
+    for (name, ticks) in &windows {
+        println!("hqp.hard/{name}: {} ticks after the lead-in, {}", ticks.len() - 1, ticks[1].size());
+        let mut group = c.benchmark_group(format!("hqp.hard/{name}"));
+        group.sample_size(10);
+        for updates in [false, true] {
+            let options = Options { factorization_updates: updates, ..Options::default() };
+            let suffix = if updates { "" } else { ".refactorize" };
+            let mut solver = ActiveSetSolver::new(options.clone());
+            group.bench_function(format!("warm_replay{suffix}"), |b| {
+                b.iter(|| {
+                    solver.reset();
+                    for p in ticks {
+                        black_box(solver.solve(black_box(&p.hierarchy)).unwrap().iterations);
+                    }
+                })
+            });
+            group.bench_function(format!("cold{suffix}"), |b| {
+                b.iter(|| {
+                    for p in &ticks[1..] {
+                        solver.reset();
+                        black_box(solver.solve(black_box(&p.hierarchy)).unwrap().iterations);
+                    }
+                })
+            });
+        }
+        group.finish();
+    }
+    for updates in [false, true] {
+        let timings = corpus::bench_hard(&windows, 20, updates).expect("the hard ticks solve");
+        let all: Vec<_> = timings.iter().filter(|t| t.model == "hard").collect();
+        let (cold, warm) = (all[0], all[1]);
+        println!(
+            "{} / {}: per hard tick cold mean {:.0} us (median {:.0}, p99 {:.0}), warm mean {:.0} us (median {:.0}, p99 {:.0}) over {} solves; cold / warm {:.1} (means)",
+            cold.name,
+            warm.name,
+            cold.mean_us,
+            cold.median_us,
+            cold.p99_us,
+            warm.mean_us,
+            warm.median_us,
+            warm.p99_us,
+            cold.n,
+            cold.mean_us / warm.mean_us
+        );
+    }
+}
+
+criterion_group!(benches, corpus, sequences, hard);
 criterion_main!(benches);

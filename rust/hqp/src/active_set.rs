@@ -55,8 +55,16 @@ struct Workspace {
     /// Highest level whose active set changed since the last factorization
     /// (`rows.len()` when none): the HCOD is redone from there only.
     dirty: usize,
+    /// The hierarchy changed: the next eHQP factorizes it afresh.
+    fresh: bool,
+    /// Rows whose activity changed since the last eHQP, each once
+    /// (`pending_row`), applied as updates of the factorization.
+    pending: Vec<usize>,
+    pending_row: Vec<bool>,
     /// eHQP factorizations in the last solve.
     factorizations: usize,
+    /// Factorization updates (one per row added or removed) in the last solve.
+    updates: usize,
     locked: Vec<bool>,
     /// How many times the dual test released each row in this solve, and the
     /// rows it may no longer release (anti-cycling, see [`MAX_RELEASES`]).
@@ -90,6 +98,11 @@ impl ActiveSetSolver {
     /// Number of eHQP factorizations (full or from a level) the last solve made.
     pub fn factorizations(&self) -> usize {
         self.ws.as_ref().map_or(0, |ws| ws.factorizations)
+    }
+
+    /// Number of factorization updates (rows added or removed) the last solve made.
+    pub fn updates(&self) -> usize {
+        self.ws.as_ref().map_or(0, |ws| ws.updates)
     }
 
     /// Forgets the warm start: the next solve starts from the equalities only.
@@ -127,6 +140,10 @@ const LEAST_NORM_TOLERANCE: f64 = 1e-7;
 /// Activation rounds per level in a cold start.
 const COLD_ROUNDS: usize = 4;
 
+/// More changes than this at once (a cold start's activation round) are
+/// cheaper as a refactorization than as updates.
+const MAX_PENDING: usize = 8;
+
 /// Sign test of a multiplier or residual `v` of a row held at `side`:
 /// `Some(true)` wrong sign (by more than `tol`), `Some(false)` right sign and
 /// nonzero, `None` zero within `tol`.
@@ -156,7 +173,11 @@ impl Workspace {
             hcod: Hcod::new(h.n, &rows),
             least_norm: LeastNorm::new(h.n, m),
             dirty: 0,
+            fresh: true,
+            pending: Vec::with_capacity(m),
+            pending_row: vec![false; m],
             factorizations: 0,
+            updates: 0,
             level_of,
             rows,
             offset,
@@ -202,19 +223,65 @@ impl Workspace {
         }
     }
 
-    /// Sets the activity of global row `g`, marking its level for refactorization.
+    /// Sets the activity of global row `g`, marking its level for
+    /// refactorization and the row for an update.
     fn set_state(&mut self, g: usize, a: Activity) {
         self.state[g] = a;
         self.dirty = self.dirty.min(self.level_of[g]);
+        if !self.pending_row[g] {
+            self.pending_row[g] = true;
+            self.pending.push(g);
+        }
     }
 
-    /// Factorizes (from the highest changed level on) and solves the eHQP of
-    /// the current active set into `xs`.
+    /// Brings the factorization to the current active set, by updates when
+    /// they apply ([`Hcod::add_row`], [`Hcod::remove_row`]), else by
+    /// refactorizing (from the highest changed level on), and solves the eHQP
+    /// into `xs`.
     fn ehqp(&mut self, h: &Hierarchy, options: &Options) -> Result<(), usize> {
-        self.hcod.factorize_from(h, &self.offset, &self.state, self.dirty, options.rank_tolerance);
-        self.factorizations += 1;
+        let updated = !self.fresh && options.factorization_updates && self.pending.len() <= MAX_PENDING && self.update(h);
+        if !updated {
+            self.hcod.factorize_from(h, &self.offset, &self.state, self.dirty, options.rank_tolerance);
+            self.factorizations += 1;
+        }
+        self.fresh = false;
+        for &g in &self.pending {
+            self.pending_row[g] = false;
+        }
+        self.pending.clear();
         self.dirty = self.rows.len();
         self.hcod.solve(|k| options.damping_of(k), self.xs.as_mut_slice())
+    }
+
+    /// The pending changes as updates of the factorization: a row that became
+    /// active is added, one that left is removed, one held at its other bound
+    /// gets its new target. `false` when an update did not apply (the
+    /// factorization is then to be redone).
+    fn update(&mut self, h: &Hierarchy) -> bool {
+        for &g in &self.pending {
+            let k = self.level_of[g];
+            let i = g - self.offset[k];
+            let level = &h.levels[k];
+            let target = match self.state[g] {
+                Activity::Inactive => None,
+                Activity::Lower | Activity::Equal => Some(level.lb[i]),
+                Activity::Upper => Some(level.ub[i]),
+            };
+            let ok = match (target, self.hcod.is_loaded(g)) {
+                (Some(b), false) => self.hcod.add_row(level, k, i, g, b),
+                (None, true) => self.hcod.remove_row(g),
+                (Some(b), true) => {
+                    self.hcod.set_target(g, b);
+                    continue;
+                }
+                (None, false) => continue,
+            };
+            if !ok {
+                return false;
+            }
+            self.updates += 1;
+        }
+        true
     }
 
     /// Bounds of global row `g`.
@@ -419,7 +486,13 @@ impl Workspace {
         self.sanitize(h);
         // A new problem: every level is refactorized.
         self.dirty = 0;
+        self.fresh = true;
+        for &g in &self.pending {
+            self.pending_row[g] = false;
+        }
+        self.pending.clear();
         self.factorizations = 0;
+        self.updates = 0;
         self.released.fill(0);
         self.kept.fill(false);
         let m = self.state.len();
@@ -499,6 +572,14 @@ impl Workspace {
                 iterations += 1;
             } else {
                 let changed = self.dual(h, tol);
+                if changed == 0 && self.hcod.updated() {
+                    // Optimality is confirmed on a fresh factorization: the
+                    // updates' round-off and rank decisions can differ from it
+                    // at a degenerate point.
+                    self.fresh = true;
+                    status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
+                    continue;
+                }
                 if changed == 0 {
                     status = Some(Status::Optimal);
                     break;

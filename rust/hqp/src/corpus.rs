@@ -415,6 +415,66 @@ pub fn bench_corpus(problems: &mut [CorpusProblem], repetitions: usize) -> Resul
     Ok(out)
 }
 
+/// The hard ticks under `dir` (`benches/data/hard`, written by the
+/// `dump_hierarchies hard` example of `contactgym-sim`): one directory per
+/// event (push, touch, release), sorted by name, its ticks in order, the first
+/// the lead-in before the event.
+pub fn load_hard(dir: &Path) -> Result<Vec<(String, Vec<CorpusProblem>)>, CorpusError> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|source| CorpusError::Io { path: dir.to_path_buf(), source })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    dirs.iter().map(|d| Ok((d.file_name().unwrap_or_default().to_string_lossy().into_owned(), load_dir(d)?))).collect()
+}
+
+/// Times the hard ticks of `windows` ([`load_hard`]), `repetitions` replays
+/// of each: `hqp.hard.warm`, each window replayed in order as the controller
+/// runs it (the lead-in solved cold and not timed, every hard tick
+/// warm-started from the tick before), and `hqp.hard.cold`, every hard tick
+/// from a reset. One record per window (`model` its name, `size` its first
+/// hard tick's) and one over all (`model` `hard`). With `updates` off
+/// ([`Options::factorization_updates`]) the names end in `.refactorize`: the
+/// algorithm that refactorizes at every active-set change, for comparison.
+pub fn bench_hard(windows: &[(String, Vec<CorpusProblem>)], repetitions: usize, updates: bool) -> Result<Vec<Timing>, HqpError> {
+    let options = Options { factorization_updates: updates, ..Options::default() };
+    let suffix = if updates { "" } else { ".refactorize" };
+    let (mut all_cold, mut all_warm) = (Vec::new(), Vec::new());
+    let mut out = Vec::new();
+    for (name, ticks) in windows.iter().filter(|(_, t)| t.len() > 1) {
+        let (mut cold, mut warm) = (Vec::new(), Vec::new());
+        let mut solver = ActiveSetSolver::new(options.clone());
+        let mut fresh = ActiveSetSolver::new(options.clone());
+        for _ in 0..repetitions.max(1) {
+            solver.reset();
+            solver.solve(&ticks[0].hierarchy)?;
+            for p in &ticks[1..] {
+                let t = Instant::now();
+                solver.solve(&p.hierarchy)?;
+                warm.push(t.elapsed().as_secs_f64() * 1e6);
+                fresh.reset();
+                let t = Instant::now();
+                fresh.solve(&p.hierarchy)?;
+                cold.push(t.elapsed().as_secs_f64() * 1e6);
+            }
+        }
+        all_cold.extend_from_slice(&cold);
+        all_warm.extend_from_slice(&warm);
+        let mut p = ticks[1].clone();
+        p.name = name.clone();
+        out.push(stats(&format!("hqp.hard.cold{suffix}"), &p, cold));
+        out.push(stats(&format!("hqp.hard.warm{suffix}"), &p, warm));
+    }
+    if let Some((_, ticks)) = windows.iter().find(|(_, t)| t.len() > 1) {
+        let mut p = ticks[1].clone();
+        p.name = "hard".to_string();
+        out.push(stats(&format!("hqp.hard.cold{suffix}"), &p, all_cold));
+        out.push(stats(&format!("hqp.hard.warm{suffix}"), &p, all_warm));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -121,6 +121,14 @@ pub struct Options {
     /// Clarabel cascade only: relative widening `tau` of the bounds of levels
     /// already solved, see [`crate::cascade`].
     pub fixed_slack_tolerance: f64,
+    /// ActiveSet only: an active-set change updates the factorization
+    /// (Escande et al. 2014, Sec. 4) instead of refactorizing from the changed
+    /// level. Off (the default), every change refactorizes. Not yet the
+    /// default: on, the agreement with the cascade fails on one degenerate
+    /// random hierarchy of `tests/agreement.rs` (seed 376, whose level 3 slack
+    /// ends 5e-5 above the optimum), where the updates' round-off leads the
+    /// active search to another point that passes the dual test.
+    pub factorization_updates: bool,
 }
 
 impl Default for Options {
@@ -131,6 +139,7 @@ impl Default for Options {
             rank_tolerance: 1e-9,
             tolerance: 1e-9,
             fixed_slack_tolerance: 1e-10,
+            factorization_updates: false,
         }
     }
 }

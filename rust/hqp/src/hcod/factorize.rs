@@ -96,7 +96,7 @@ impl Hcod {
     /// Gathers row `i` of `level` (A column-major) into column `j` of `w`;
     /// returns the row's extent (one past its last nonzero column).
     #[inline(always)]
-    fn gather(w: &mut [f64], n: usize, level: &crate::problem::Level, i: usize, j: usize) -> usize {
+    pub(super) fn gather(w: &mut [f64], n: usize, level: &crate::problem::Level, i: usize, j: usize) -> usize {
         let m = level.rows();
         let a = level.a.as_slice();
         let col = &mut w[j * n..(j + 1) * n];
@@ -110,9 +110,14 @@ impl Hcod {
     fn factorize_impl(&mut self, h: &Hierarchy, offset: &[usize], state: &[Activity], from: usize, rank_tol: f64) {
         let n = self.n;
         let p = self.levels();
-        let from = if self.factorized { from.min(p) } else { 0 };
+        // After updates, the factors above `from` are no longer those of the
+        // reflections alone: a full factorization.
+        let from = if self.factorized && self.updates == 0 { from.min(p) } else { 0 };
         self.factorized = true;
+        self.updates = 0;
+        self.givens.clear();
         let tol2 = rank_tol * rank_tol;
+        self.tol2 = tol2;
         self.row.truncate(self.start[from]);
         self.target.truncate(self.start[from]);
         let mut t = self.col0[from];
@@ -160,6 +165,7 @@ impl Hcod {
             if self.raw[k] {
                 // No direction of its own: the rows stay as they are.
                 self.rank[k] = 0;
+                self.tri[k] = false;
                 self.entry_end[k] = s;
                 continue;
             }
@@ -255,6 +261,7 @@ impl Hcod {
             self.factorize_level(k);
         }
         self.col0[p] = t;
+        self.nref = t;
         self.update_pairs(pairs, t);
     }
 
@@ -274,12 +281,19 @@ impl Hcod {
     /// pivot order) and is used as it is.
     #[inline(always)]
     fn factorize_level(&mut self, k: usize) {
+        let (ma, r) = (self.start[k + 1] - self.start[k], self.rank[k]);
+        self.tri[k] = ma == r;
+        if ma != r && r != 0 {
+            self.level_qr(k);
+        }
+    }
+
+    /// Householder QR of `M_k` into the level's scratch (see [`Hcod::qr`]),
+    /// also for a block an update left non-triangular.
+    pub(super) fn level_qr(&mut self, k: usize) {
         let n = self.n;
         let (s, e) = (self.start[k], self.start[k + 1]);
         let (ma, r, c0) = (e - s, self.rank[k], self.col0[k]);
-        if ma == r || r == 0 {
-            return;
-        }
         let qr = &mut self.qr[k][..ma * r];
         let w = self.w.as_slice();
         for c in 0..r {

@@ -22,6 +22,7 @@
 mod factorize;
 mod kernels;
 mod solve;
+mod update;
 
 use nalgebra::DMatrix;
 
@@ -69,6 +70,23 @@ pub(crate) struct Hcod {
     pivot_extent: Vec<usize>,
     /// A factorization exists (the next one may keep its upper levels).
     factorized: bool,
+    /// Number of Householder reflections in `Y` (the rank at the last factorization).
+    nref: usize,
+    /// The Givens rotations `(i, c, s)` of the updates since the last
+    /// factorization, `Y = H_0 ... H_{nref-1} G_1 ... G_s` (see [`update`]);
+    /// preallocated for [`update::MAX_UPDATES`] updates.
+    givens: Vec<(usize, f64, f64)>,
+    /// Updates since the last factorization.
+    updates: usize,
+    /// Squared rank tolerance of the last factorization.
+    tol2: f64,
+    /// Per level, whether `M_k` is square lower-triangular in pivot order
+    /// (solved by substitution); otherwise through its QR.
+    tri: Vec<bool>,
+    /// Scratch of a level's length (the updates' null vectors and columns).
+    scratch: Vec<f64>,
+    /// Scratch of length `n`: a vector carried onto a coordinate by rotations.
+    z: Vec<f64>,
     /// Per level with dependent rows, the Householder QR of `M_k`
     /// (column-major, leading dimension the level's active count): reflections
     /// below and on the diagonal, strict upper part of `R_k` above, its
@@ -119,6 +137,13 @@ impl Hcod {
             extent: vec![0; m],
             pivot_extent: vec![0; n],
             factorized: false,
+            nref: 0,
+            givens: Vec::with_capacity(update::MAX_UPDATES * n),
+            updates: 0,
+            tol2: 0.0,
+            tri: vec![false; p],
+            scratch: vec![0.0; rows.iter().copied().max().unwrap_or(0)],
+            z: vec![0.0; n],
             qr: rows.iter().map(|&r| vec![0.0; r * r.min(n)]).collect(),
             qbeta: rows.iter().map(|&r| vec![0.0; r.min(n)]).collect(),
             rdiag: rows.iter().map(|&r| vec![0.0; r.min(n)]).collect(),

@@ -8,7 +8,7 @@ use super::Hcod;
 impl Hcod {
     /// Entry `(i, j)`, `i < j`, of `R_k` (leading dimension `ma`).
     #[inline(always)]
-    fn r_upper(qr: &[f64], ma: usize, i: usize, j: usize) -> f64 {
+    pub(super) fn r_upper(qr: &[f64], ma: usize, i: usize, j: usize) -> f64 {
         qr[j * ma + i]
     }
 
@@ -72,7 +72,7 @@ impl Hcod {
                     }
                     yk[i] = v / l[i * r + i];
                 }
-            } else if ma == r {
+            } else if self.tri[k] {
                 // M_k is lower-triangular: forward substitution.
                 for i in 0..r {
                     let mut v = c[i];
@@ -105,7 +105,11 @@ impl Hcod {
             }
         }
         x.copy_from_slice(&self.y);
-        for t in (0..self.col0[upto]).rev() {
+        // x = Y y: the rotations of the updates, then the reflections (only
+        // those of the first `upto` levels act on y when there are no updates).
+        let reflections = if self.updates == 0 { self.col0[upto] } else { self.nref };
+        self.rotate_back(x);
+        for t in (0..reflections).rev() {
             reflect(self.hbeta[t], &self.hv.as_slice()[t * n + t..(t + 1) * n], &mut x[t..]);
         }
         // The levels without a direction of their own (untransformed rows):
@@ -139,7 +143,9 @@ impl Hcod {
                     *gt += wt * rj;
                 }
             }
-            Self::apply_reflections(self.hv.as_slice(), &self.hbeta, &self.hpair, n, c0k, &mut self.g);
+            let reflections = if self.updates == 0 { c0k } else { self.nref };
+            Self::apply_reflections(self.hv.as_slice(), &self.hbeta, &self.hpair, n, reflections, &mut self.g);
+            Self::rotate_forward(&self.givens, &mut self.g);
         } else if k < self.levels() {
             self.g[..c0k].fill(0.0);
             for j in self.start[k]..self.start[k + 1] {
@@ -161,7 +167,7 @@ impl Hcod {
                 lam.fill(0.0);
                 continue;
             }
-            if ma == r {
+            if self.tri[i] {
                 // L^T lambda = -g_i, L = M_i lower-triangular: back substitution.
                 let m = |a: usize, c: usize| w[(s + a) * n + c0 + c];
                 for q in (0..r).rev() {
