@@ -18,6 +18,9 @@ DYNAMICS = {
     "dynamics.gauss_mass_n", "dynamics.gauss_forward",
 }
 HQP = {"hqp.active_set.cold", "hqp.active_set.warm", "hqp.clarabel"}
+#: The hard ticks of the corpus (after pushes, touches, releases), with the factorization
+#: updates and without (".refactorize").
+HQP_HARD = {f"hqp.hard.{k}{s}" for k in ("cold", "warm") for s in ("", ".refactorize")}
 
 
 def cli(*args: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -42,7 +45,7 @@ def test_bench_json_schema_and_positive_numbers():
     assert isinstance(machine["cores"], int) and machine["cores"] >= 1
 
     results = report["results"]
-    assert {r["name"] for r in results} >= DYNAMICS | HQP | {
+    assert {r["name"] for r in results} >= DYNAMICS | HQP | HQP_HARD | {
         "controller.tick", "control.robustness", "control.robustness.reference", "closed_loop.standing", "env.step"}
     model = contactgym.Model.from_urdf(str(HUMANOID))
     for r in results:
@@ -66,7 +69,7 @@ def test_bench_json_schema_and_positive_numbers():
             assert r["model"].startswith("contactgym/") and r["per_s"] > 0, r
             assert r["rtf"] == r["per_s"] / r["size"]["decision_hz"], r
         else:
-            assert r["name"] in HQP, r
+            assert r["name"] in HQP | HQP_HARD, r
             assert set(r["size"]) == {"n", "levels", "equalities", "inequalities"}, r
             assert r["size"]["n"] > 0 and r["size"]["levels"] > 0, r
     assert {(r["model"], r["size"]["policy"]) for r in results if r["name"] == "env.step"} == {
