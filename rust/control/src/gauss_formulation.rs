@@ -18,15 +18,16 @@
 //! hierarchy, this module writes and solves its eq. (37) counterpart, and
 //! [`Controller::read_solution`] / [`Controller::finish_tick`] advance the
 //! controller's contact ramps, time and output as [`Controller::compute`] does,
-//! the torques being those of eq. (37). It allocates (dense matrices per tick),
-//! unlike the tangent controller.
+//! the torques being those of eq. (37). Like the tangent controller, it
+//! allocates only when the stack's shape changes: every matrix of a tick lives
+//! in [`GaussFormulation`]'s workspace.
 
 use std::sync::Arc;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use contactgym_dynamics::gauss::{Chart, GaussData, GaussModel, OmegaFrame};
+use contactgym_dynamics::gauss::{Chart, GaussData, GaussModel};
 use contactgym_dynamics::Model;
 use contactgym_hqp::{ActiveSetSolver, Hierarchy, Level, Options, Status};
 
@@ -54,13 +55,108 @@ pub struct GaussFormulation {
     solver: ActiveSetSolver,
     /// Solves the tangent hierarchy for the comparison of [`GaussFormulation::tick`].
     reference: ActiveSetSolver,
+    work: Work,
+    out: PaperTick,
+}
+
+/// The buffers of one tick (sized for the stack's shape, see [`Work::fit`]).
+struct Work {
+    x: Vec<f64>,
+    xd: Vec<f64>,
+    xdv: DVector<f64>,
+    zeros: Vec<f64>,
+    /// Chart map `a = T xddot + Tdot xdot` (nv x nx) and `Tdot xdot`.
+    t: DMatrix<f64>,
+    tdot_xd: DVector<f64>,
+    proj: DMatrix<f64>,
+    /// `N xdot - M (g; 0; 0)`.
+    h: DVector<f64>,
+    /// `J_t(a_i)^T g_ik` per generator (nx x nl).
+    jtg: DMatrix<f64>,
+    /// Point Jacobians `[J_t, J_r^local, J_r^global]` and the derivatives of the first two.
+    jac: [DMatrix<f64>; 3],
+    jac_dot: [DMatrix<f64>; 2],
+    /// The contact non-motion rows (all contacts stacked) and their right-hand side.
+    motion: DMatrix<f64>,
+    motion_rhs: DVector<f64>,
+    /// `A_q Tdot xdot` of a mapped level.
+    shift: DVector<f64>,
+    hierarchy: Hierarchy,
+    /// The solution `(qdd, lambda)` in the tangent variables.
+    tangent_x: DVector<f64>,
+}
+
+impl Work {
+    fn new(nv: usize, nx: usize) -> Self {
+        let z = |r, c| DMatrix::zeros(r, c);
+        Work {
+            x: vec![0.0; nx],
+            xd: vec![0.0; nx],
+            xdv: DVector::zeros(nx),
+            zeros: vec![0.0; nx],
+            t: z(nv, nx),
+            tdot_xd: DVector::zeros(nv),
+            proj: z(nx, nx),
+            h: DVector::zeros(nx),
+            jtg: z(nx, 0),
+            jac: [z(3, nx), z(3, nx), z(3, nx)],
+            jac_dot: [z(3, nx), z(3, nx)],
+            motion: z(0, nx),
+            motion_rhs: DVector::zeros(0),
+            shift: DVector::zeros(0),
+            hierarchy: Hierarchy { n: 0, levels: Vec::new() },
+            tangent_x: DVector::zeros(0),
+        }
+    }
+
+    /// Resizes the buffers that depend on the stack (contact forces `nl`,
+    /// non-motion rows, the level shapes of `tangent`): allocates only when
+    /// the shape changed.
+    fn fit(&mut self, nv: usize, nx: usize, nl: usize, motion_rows: usize, rows: &[usize], tangent: &Hierarchy) {
+        let n = nx + nl;
+        if self.jtg.ncols() != nl {
+            self.jtg = DMatrix::zeros(nx, nl);
+        }
+        if self.motion.nrows() != motion_rows {
+            self.motion = DMatrix::zeros(motion_rows, nx);
+            self.motion_rhs = DVector::zeros(motion_rows);
+        }
+        let most = tangent.levels.iter().map(|l| l.rows()).max().unwrap_or(0);
+        if self.shift.len() < most {
+            self.shift = DVector::zeros(most);
+        }
+        if self.tangent_x.len() != nv + nl {
+            self.tangent_x = DVector::zeros(nv + nl);
+        }
+        if !self.hierarchy.same_shape(n, rows) {
+            let levels = rows.iter().map(|&r| Level::new(DMatrix::zeros(r, n), DVector::zeros(r), DVector::zeros(r))).collect();
+            self.hierarchy = Hierarchy { n, levels };
+        }
+    }
 }
 
 impl GaussFormulation {
     pub fn new(model: Arc<Model>, chart: Chart, options: Options) -> Result<Self> {
         let gauss = GaussModel::new(model, chart)?;
         let data = gauss.data();
-        Ok(GaussFormulation { gauss, data, solver: ActiveSetSolver::new(options.clone()), reference: ActiveSetSolver::new(options) })
+        let (nv, nx) = (gauss.model.nv, gauss.nx);
+        let out = PaperTick {
+            xddot: DVector::zeros(nx),
+            ddq: DVector::zeros(nv),
+            tau: DVector::zeros(gauss.model.njoints()),
+            lambda: DVector::zeros(0),
+            slacks: Vec::new(),
+            status: Status::Optimal,
+            iterations: 0,
+        };
+        Ok(GaussFormulation {
+            gauss,
+            data,
+            solver: ActiveSetSolver::new(options.clone()),
+            reference: ActiveSetSolver::new(options),
+            work: Work::new(nv, nx),
+            out,
+        })
     }
 
     /// One control tick of `ctrl` at `(q, v)` solved on the paper coordinates (eq. (37)):
@@ -79,7 +175,7 @@ impl GaussFormulation {
     ) -> Result<&'c ControlOutput> {
         let start = Instant::now();
         ctrl.check_state(q, v)?;
-        let p = self.compute(ctrl, q, v)?;
+        self.compute(ctrl, q, v)?;
         let paper_us = start.elapsed();
         if let Some((tau, ddq)) = tangent {
             let sol = self.reference.solve(ctrl.hierarchy())?;
@@ -93,9 +189,11 @@ impl GaussFormulation {
             ddq.copy_from(&ctrl.output().ddq);
         }
         let resumed = Instant::now();
-        let mut x = p.ddq.clone().resize_vertically(p.ddq.len() + p.lambda.len(), 0.0);
-        x.rows_mut(p.ddq.len(), p.lambda.len()).copy_from(&p.lambda);
-        ctrl.read_solution(&x, &p.slacks, p.iterations, &p.status);
+        let (p, x) = (&self.out, &mut self.work.tangent_x);
+        let nv = p.ddq.len();
+        x.rows_mut(0, nv).copy_from(&p.ddq);
+        x.rows_mut(nv, p.lambda.len()).copy_from(&p.lambda);
+        ctrl.read_solution(x, &p.slacks, p.iterations, &p.status);
         ctrl.set_output_torques(&p.tau);
         ctrl.finish_tick((paper_us + resumed.elapsed()).as_secs_f64() * 1e6);
         Ok(ctrl.output())
@@ -103,37 +201,51 @@ impl GaussFormulation {
 
     /// Builds and solves the stack of `ctrl` at `(q, v)` on the paper coordinates.
     /// `ctrl` is only prepared (its hierarchy written), not advanced in time.
-    pub fn compute(&mut self, ctrl: &mut Controller, q: &[f64], v: &[f64]) -> Result<PaperTick> {
+    pub fn compute(&mut self, ctrl: &mut Controller, q: &[f64], v: &[f64]) -> Result<&PaperTick> {
         ctrl.prepare(q, v)?;
         let g = &self.gauss;
-        let model = g.model.clone();
+        let data = &mut self.data;
+        let w = &mut self.work;
+        let model = &g.model;
         let (nv, nx, d, c) = (model.nv, g.nx, g.dim(), g.n_constraints());
         let nb = 3 + d;
-        let (x, xd) = g.from_tangent(q, v)?;
-        let (x, xd) = (x.as_slice().to_vec(), xd.as_slice().to_vec());
-        // Chart map a = T xddot + Tdot xdot.
-        let mut t = DMatrix::zeros(nv, nx);
-        t.view_mut((0, 0), (3, 3)).copy_from(&g.chart.rho(&x[3..nb]).transpose());
-        t.view_mut((3, 3), (3, d)).copy_from(&g.j_omega(&x[3..nb], OmegaFrame::Base)?);
-        for j in 0..model.njoints() {
-            t[(6 + j, nb + j)] = 1.0;
+        let nl: usize = ctrl.contacts().iter().map(|c| c.spec.n_lambda()).sum();
+        let motion_rows: usize = ctrl.contacts().iter().map(|c| c.spec.motion_rows()).sum();
+        let tan_h = ctrl.hierarchy();
+        let mut rows = [0usize; 16];
+        let kinds = ctrl.level_kinds();
+        assert!(kinds.len() <= rows.len(), "more levels than the eq. (37) workspace holds");
+        for (k, kind) in kinds.iter().enumerate() {
+            rows[k] = match kind {
+                LevelKind::Dynamics => nb + c,
+                _ => tan_h.levels[k].rows(),
+            };
         }
-        let tdot_xd = g.acceleration_to_tangent(&x, &xd, &vec![0.0; nx])?;
-        g.compute_terms(&mut self.data, &x, &xd)?;
+        let rows = &rows[..kinds.len()];
+        w.fit(nv, nx, nl, motion_rows, rows, tan_h);
+        let n = nx + nl;
+        g.from_tangent_into(data, q, v, &mut w.x, &mut w.xd)?;
+        // Chart map a = T xddot + Tdot xdot.
+        w.t.fill(0.0);
+        w.t.fixed_view_mut::<3, 3>(0, 0).copy_from(&g.chart.rho(&w.x[3..nb]).transpose());
+        w.t.view_mut((3, 3), (3, d)).copy_from(data.j_omega_base());
+        for j in 0..model.njoints() {
+            w.t[(6 + j, nb + j)] = 1.0;
+        }
+        g.acceleration_to_tangent_into(data, &w.x, &w.xd, &w.zeros, w.tdot_xd.as_mut_slice())?;
+        g.compute_terms(data, &w.x, &w.xd)?;
         // The rotor inertias of the joints (the tangent controller's armature): the
         // chart is the identity on the joint coordinates.
         for (j, a) in ctrl.params.armature.iter().enumerate() {
-            self.data.mass_matrix[(nb + j, nb + j)] += a;
+            data.mass_matrix[(nb + j, nb + j)] += a;
         }
-        let proj = g.projector(&x)?;
-        let xdv = DVector::from_column_slice(&xd);
+        g.projector_into(data, &w.x, &mut w.proj)?;
+        w.xdv.as_mut_slice().copy_from_slice(&w.xd);
         // Velocity-product and gravity forces: N xdot - M (g; 0; 0).
-        let h = &self.data.n_matrix * &xdv - &self.data.gravity_force;
-        let nl: usize = ctrl.contacts().iter().map(|c| c.spec.n_lambda()).sum();
-        let n = nx + nl;
+        w.h.copy_from(&data.gravity_force);
+        w.h.gemv(1.0, &data.n_matrix, &w.xdv, -1.0);
         // Generalized force of each generator: J_t(a_i)^T g_ik (nx x nl), and contact motion rows.
-        let mut jtg = DMatrix::zeros(nx, nl);
-        let mut motion: Vec<(DMatrix<f64>, DVector<f64>)> = Vec::new();
+        let mut r0 = 0;
         for (ci, contact) in ctrl.contacts().iter().enumerate() {
             let (placement, col0) = (ctrl.contact_placement(ci), ctrl.lambda_offset(ci));
             let spec = &contact.spec;
@@ -141,106 +253,143 @@ impl GaussFormulation {
             let in_body = frame.placement.compose(&spec.offset);
             for i in 0..spec.vertices.len() {
                 let p = in_body.act_point(&spec.vertices[i]);
-                let [jt, _, _] = g.point_jacobians(&mut self.data, &x, frame.body, &p)?;
+                g.point_jacobians_into(data, &w.x, frame.body, &p, &mut w.jac)?;
                 for k in 0..spec.generators {
                     let gk: Vector3<f64> = placement.rot * spec.generator(k);
                     let col = col0 - nv + i * spec.generators + k;
-                    jtg.set_column(col, &(jt.transpose() * gk));
+                    w.jtg.column_mut(col).gemv_tr(1.0, &w.jac[0], &gk, 0.0);
                 }
             }
             let o = in_body.trans;
-            let [jt, _, jr_global] = g.point_jacobians(&mut self.data, &x, frame.body, &o)?;
-            let [jtd, jrd] = g.point_jacobians_dot(&mut self.data, &x, &xd, frame.body, &o)?;
+            g.point_jacobians_into(data, &w.x, frame.body, &o, &mut w.jac)?;
+            g.point_jacobians_dot_into(data, &w.x, &w.xd, frame.body, &o, &mut w.jac_dot)?;
+            let [jt, _, jr_global] = &w.jac;
+            let [jtd, jrd] = &w.jac_dot;
             // Body rotation R_k: Jdot_r^global xdot = R_k Jdot_r^local xdot (the R_k-dot term is w x w = 0).
             let rot = placement.rot * spec.offset.rot.transpose() * frame.placement.rot.transpose();
             let a0 = contact.initial_acceleration.unwrap_or_else(nalgebra::Vector6::zeros) * contact.blend(ctrl.time());
-            let rows = spec.motion_rows();
-            let mut jm = DMatrix::zeros(rows, nx);
-            let mut rhs = DVector::zeros(rows);
-            let lin_v = &jt * &xdv;
-            let ang_v = &jr_global * &xdv;
-            let lin_d = &jtd * &xdv;
-            let ang_d = rot * (&jrd * &xdv);
-            for r in 0..rows {
+            let gain = contact.damping_gain(ctrl.time());
+            let times_xd = |m: &DMatrix<f64>| Vector3::from_fn(|r, _| m.row(r).iter().zip(w.xdv.iter()).map(|(a, b)| a * b).sum());
+            let (lin_v, ang_v, lin_d) = (times_xd(jt), times_xd(jr_global), times_xd(jtd));
+            let ang_d: Vector3<f64> = rot * times_xd(jrd);
+            for r in 0..spec.motion_rows() {
                 let (row, vel, drift) = if r < 3 { (jt.row(r), lin_v[r], lin_d[r]) } else { (jr_global.row(r - 3), ang_v[r - 3], ang_d[r - 3]) };
-                jm.row_mut(r).copy_from(&row);
-                rhs[r] = -drift - contact.damping_gain(ctrl.time()) * vel + a0[r];
+                w.motion.row_mut(r0 + r).copy_from(&row);
+                w.motion_rhs[r0 + r] = -drift - gain * vel + a0[r];
             }
-            motion.push((jm, rhs));
+            r0 += spec.motion_rows();
         }
-        let mut levels = Vec::with_capacity(ctrl.level_kinds().len());
-        for (k, kind) in ctrl.level_kinds().iter().enumerate() {
-            let tan = &ctrl.hierarchy().levels[k];
-            let level = match kind {
+        for (k, kind) in kinds.iter().enumerate() {
+            let tan = &tan_h.levels[k];
+            let level = &mut w.hierarchy.levels[k];
+            match kind {
                 LevelKind::Dynamics => {
                     // Base rows of A [M xddot - J^T g lambda] = -A h, then G thetaddot = -gamma.
-                    let am = &proj * &self.data.mass_matrix;
-                    let ajtg = &proj * &jtg;
-                    let ah = &proj * &h;
-                    let mut a = DMatrix::zeros(nb + c, n);
-                    let mut b = DVector::zeros(nb + c);
+                    // A is the identity but on its chart block (rows and columns 3..nb).
+                    level.a.fill(0.0);
                     for r in 0..nb {
-                        a.view_mut((r, 0), (1, nx)).copy_from(&am.row(r));
-                        a.view_mut((r, nx), (1, nl)).copy_from(&(-ajtg.row(r)));
-                        b[r] = -ah[r];
+                        let mut rhs = 0.0;
+                        for s in 0..nb {
+                            let p = w.proj[(r, s)];
+                            if p == 0.0 {
+                                continue;
+                            }
+                            for j in 0..nx {
+                                level.a[(r, j)] += p * data.mass_matrix[(s, j)];
+                            }
+                            for j in 0..nl {
+                                level.a[(r, nx + j)] -= p * w.jtg[(s, j)];
+                            }
+                            rhs -= p * w.h[s];
+                        }
+                        level.lb[r] = rhs;
                     }
                     for r in 0..c {
                         for j in 0..d {
-                            a[(nb + r, 3 + j)] = self.data.g[(r, j)];
+                            level.a[(nb + r, 3 + j)] = data.g[(r, j)];
                         }
-                        b[nb + r] = -self.data.gamma[r];
+                        level.lb[nb + r] = -data.gamma[r];
                     }
-                    Level::equality(a, b)
+                    level.ub.copy_from(&level.lb);
                 }
                 LevelKind::ContactMotion => {
-                    let rows: usize = motion.iter().map(|(m, _)| m.nrows()).sum();
-                    let (mut a, mut b) = (DMatrix::zeros(rows, n), DVector::zeros(rows));
-                    let mut r0 = 0;
-                    for (jm, rhs) in &motion {
-                        a.view_mut((r0, 0), (jm.nrows(), nx)).copy_from(jm);
-                        b.rows_mut(r0, jm.nrows()).copy_from(rhs);
-                        r0 += jm.nrows();
-                    }
-                    Level::equality(a, b)
+                    level.a.fill(0.0);
+                    level.a.view_mut((0, 0), (motion_rows, nx)).copy_from(&w.motion);
+                    level.lb.copy_from(&w.motion_rhs);
+                    level.ub.copy_from(&w.motion_rhs);
                 }
                 LevelKind::TorqueLimits => {
-                    let nj = model.njoints();
-                    let mut level = map_level(tan, &t, &tdot_xd, nv, nx, n);
-                    for j in 0..nj {
+                    map_level(tan, &w.t, &w.tdot_xd, nv, nx, level, &mut w.shift);
+                    for j in 0..model.njoints() {
                         let r = nb + j;
                         level.a.row_mut(j).fill(0.0);
-                        level.a.view_mut((j, 0), (1, nx)).copy_from(&self.data.mass_matrix.row(r));
-                        level.a.view_mut((j, nx), (1, nl)).copy_from(&(-jtg.row(r)));
+                        level.a.view_mut((j, 0), (1, nx)).copy_from(&data.mass_matrix.row(r));
+                        for i in 0..nl {
+                            level.a[(j, nx + i)] = -w.jtg[(r, i)];
+                        }
                         let e = model.bodies[j + 1].effort_limit;
-                        level.lb[j] = -e - h[r];
-                        level.ub[j] = e - h[r];
+                        level.lb[j] = -e - w.h[r];
+                        level.ub[j] = e - w.h[r];
                     }
-                    level
                 }
-                _ => map_level(tan, &t, &tdot_xd, nv, nx, n),
-            };
-            levels.push(level);
+                _ => map_level(tan, &w.t, &w.tdot_xd, nv, nx, level, &mut w.shift),
+            }
         }
-        let hierarchy = Hierarchy::new(n, levels)?;
-        let sol = self.solver.solve(&hierarchy)?;
-        let xdd = sol.x.rows(0, nx).into_owned();
-        let lambda = sol.x.rows(nx, nl).into_owned();
-        let ddq = &t * &xdd + &tdot_xd;
-        let gen_force = &self.data.mass_matrix * &xdd + &h - &jtg * &lambda;
-        let tau = gen_force.rows(nb, model.njoints()).into_owned();
-        Ok(PaperTick { xddot: xdd, ddq, tau, lambda, slacks: sol.slacks.clone(), status: sol.status, iterations: sol.iterations })
+        debug_assert_eq!(w.hierarchy.n, n);
+        let sol = self.solver.solve(&w.hierarchy)?;
+        let out = &mut self.out;
+        if out.lambda.len() != nl {
+            out.lambda = DVector::zeros(nl);
+        }
+        if out.slacks.len() != sol.slacks.len() || out.slacks.iter().zip(&sol.slacks).any(|(a, b)| a.len() != b.len()) {
+            out.slacks = sol.slacks.clone();
+        }
+        out.xddot.copy_from(&sol.x.rows(0, nx));
+        out.lambda.copy_from(&sol.x.rows(nx, nl));
+        // qdd = T xddot + Tdot xdot; tau = the joint rows of M xddot + h - J^T g lambda.
+        out.ddq.copy_from(&w.tdot_xd);
+        out.ddq.gemv(1.0, &w.t, &out.xddot, 1.0);
+        for (o, s) in out.slacks.iter_mut().zip(&sol.slacks) {
+            o.copy_from(s);
+        }
+        for j in 0..model.njoints() {
+            let r = nb + j;
+            let m: f64 = (0..nx).map(|i| data.mass_matrix[(r, i)] * out.xddot[i]).sum();
+            let f: f64 = (0..nl).map(|i| w.jtg[(r, i)] * out.lambda[i]).sum();
+            out.tau[j] = m + w.h[r] - f;
+        }
+        out.status = sol.status;
+        out.iterations = sol.iterations;
+        Ok(&self.out)
     }
 }
 
-/// A tangent level `lb <= [A_q A_l] (qdd, lambda) <= ub` on the paper variables:
-/// `A_q (T xddot + Tdot xdot)`, i.e. rows `[A_q T, A_l]` and bounds shifted by `A_q Tdot xdot`.
-fn map_level(tan: &Level, t: &DMatrix<f64>, tdot_xd: &DVector<f64>, nv: usize, nx: usize, n: usize) -> Level {
+/// A tangent level `lb <= [A_q A_l] (qdd, lambda) <= ub` on the paper variables
+/// into `out`: `A_q (T xddot + Tdot xdot)`, i.e. rows `[A_q T, A_l]` and bounds
+/// shifted by `A_q Tdot xdot` (`shift`: scratch of at least the level's rows).
+/// `T = diag(R0^T, J_omega^base, 1)` is block diagonal: rows 0..3 map columns
+/// 0..3, rows 3..6 columns 3..nb, and the joint rows are the identity.
+fn map_level(tan: &Level, t: &DMatrix<f64>, tdot_xd: &DVector<f64>, nv: usize, nx: usize, out: &mut Level, shift: &mut DVector<f64>) {
     let rows = tan.rows();
-    let nl = n - nx;
+    let nl = out.a.ncols() - nx;
+    let nb = nx - (nv - 6);
+    for i in 0..rows {
+        for j in 0..nb {
+            let (k0, k1) = if j < 3 { (0, 3) } else { (3, 6) };
+            out.a[(i, j)] = (k0..k1).map(|k| tan.a[(i, k)] * t[(k, j)]).sum();
+        }
+        for j in nb..nx {
+            out.a[(i, j)] = tan.a[(i, j - nb + 6)];
+        }
+        for j in 0..nl {
+            out.a[(i, nx + j)] = tan.a[(i, nv + j)];
+        }
+    }
     let aq = tan.a.view((0, 0), (rows, nv));
-    let mut a = DMatrix::zeros(rows, n);
-    a.view_mut((0, 0), (rows, nx)).copy_from(&(aq * t));
-    a.view_mut((0, nx), (rows, nl)).copy_from(&tan.a.view((0, nv), (rows, nl)));
-    let shift = aq * tdot_xd;
-    Level::new(a, &tan.lb - &shift, &tan.ub - &shift)
+    let mut shift = shift.rows_mut(0, rows);
+    shift.gemv(1.0, &aq, tdot_xd, 0.0);
+    for i in 0..rows {
+        out.lb[i] = tan.lb[i] - shift[i];
+        out.ub[i] = tan.ub[i] - shift[i];
+    }
 }

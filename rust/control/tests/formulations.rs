@@ -39,7 +39,7 @@ fn tangent_and_paper_coordinates_give_the_same_control() {
         let mut paper = GaussFormulation::new(model.clone(), chart, ctrl.params.hqp.clone()).unwrap();
         for tick in 0..120 {
             let check = tick % 20 == 0;
-            let p = if check { Some(paper.compute(&mut ctrl, q.as_slice(), v.as_slice()).unwrap()) } else { None };
+            let p = if check { Some(paper.compute(&mut ctrl, q.as_slice(), v.as_slice()).unwrap().clone()) } else { None };
             let out = ctrl.compute(q.as_slice(), v.as_slice()).unwrap().clone();
             assert_eq!(out.status, Some(ControlStatus::Ok));
             if let Some(p) = p {

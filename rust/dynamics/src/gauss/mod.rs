@@ -115,6 +115,22 @@ pub struct GaussData {
     stack_b: Vec<Vec<Vector6<f64>>>,
     kkt: DMatrix<f64>,
     kkt_rhs: DVector<f64>,
+    /// The base terms of the tangent-space conversions ([`tangent`]).
+    base: tangent::BaseTerms,
+    /// Zero rates (nx): the kinematics of the point Jacobians, at rest.
+    zeros: Vec<f64>,
+    /// `G G^T` (c x c), its LU scratch and a column of `(G G^T)^-1 G`: the projector.
+    ggt: DMatrix<f64>,
+    ggt_lu: DMatrix<f64>,
+    ggt_col: DVector<f64>,
+}
+
+impl GaussData {
+    /// `J_omega^base(theta)` (3 x d) at the `theta` of the last
+    /// [`GaussModel::from_tangent_into`].
+    pub fn j_omega_base(&self) -> &DMatrix<f64> {
+        self.base.j_omega_base()
+    }
 }
 
 impl GaussModel {
@@ -189,6 +205,11 @@ impl GaussModel {
             stack_b: (0..nb).map(|k| vec![Vector6::zeros(); width(k)]).collect(),
             kkt: DMatrix::zeros(nx + c, nx + c),
             kkt_rhs: DVector::zeros(nx + c),
+            base: tangent::BaseTerms::new(d, c),
+            zeros: vec![0.0; nx],
+            ggt: DMatrix::zeros(c, c),
+            ggt_lu: DMatrix::zeros(c, c),
+            ggt_col: DVector::zeros(c),
         }
     }
 
@@ -342,15 +363,26 @@ impl GaussModel {
         body: usize,
         point: &Vector3<f64>,
     ) -> Result<[DMatrix<f64>; 3]> {
+        let mut out = [DMatrix::zeros(3, self.nx), DMatrix::zeros(3, self.nx), DMatrix::zeros(3, self.nx)];
+        self.point_jacobians_into(data, x, body, point, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::point_jacobians`] into `out` (three 3 x nx matrices), on the buffers
+    /// of `data` (no allocation).
+    pub fn point_jacobians_into(&self, data: &mut GaussData, x: &[f64], body: usize, point: &Vector3<f64>, out: &mut [DMatrix<f64>; 3]) -> Result<()> {
         self.check_x("x", x)?;
         self.check_body(body)?;
-        let zeros = vec![0.0; self.nx];
+        self.check_outputs(out)?;
+        let zeros = std::mem::take(&mut data.zeros);
         self.kinematics(data, x, &zeros);
-        let w = self.columns[body].len();
-        let (mut jt, mut jr) = (DMatrix::zeros(3, w), DMatrix::zeros(3, w));
+        data.zeros = zeros;
+        let (mut jt, mut jr) = (std::mem::take(&mut data.scratch[body]), std::mem::take(&mut data.jr[body]));
         self.body_jacobians(data, body, point, &mut jt, &mut jr, None);
         let rk = data.r0 * data.rel_rot[body];
-        let mut out = [DMatrix::zeros(3, self.nx), DMatrix::zeros(3, self.nx), DMatrix::zeros(3, self.nx)];
+        for o in out.iter_mut() {
+            o.fill(0.0);
+        }
         for (c, &col) in self.columns[body].iter().enumerate() {
             let jrg = rk * Vector3::new(jr[(0, c)], jr[(1, c)], jr[(2, c)]);
             for a in 0..3 {
@@ -359,7 +391,9 @@ impl GaussModel {
                 out[2][(a, col)] = jrg[a];
             }
         }
-        Ok(out)
+        data.scratch[body] = jt;
+        data.jr[body] = jr;
+        Ok(())
     }
 
     /// Time derivatives of `J_t(p)` and `J_r^local` along `xdot` (3 x nx each).
@@ -371,22 +405,51 @@ impl GaussModel {
         body: usize,
         point: &Vector3<f64>,
     ) -> Result<[DMatrix<f64>; 2]> {
+        let mut out = [DMatrix::zeros(3, self.nx), DMatrix::zeros(3, self.nx)];
+        self.point_jacobians_dot_into(data, x, xdot, body, point, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::point_jacobians_dot`] into `out` (two 3 x nx matrices), on the
+    /// buffers of `data` (no allocation).
+    pub fn point_jacobians_dot_into(
+        &self,
+        data: &mut GaussData,
+        x: &[f64],
+        xdot: &[f64],
+        body: usize,
+        point: &Vector3<f64>,
+        out: &mut [DMatrix<f64>; 2],
+    ) -> Result<()> {
         self.check_x("x", x)?;
         self.check_x("xdot", xdot)?;
         self.check_body(body)?;
+        self.check_outputs(out)?;
         self.kinematics(data, x, xdot);
-        let w = self.columns[body].len();
-        let (mut jt, mut jr, mut jtd, mut jrd) =
-            (DMatrix::zeros(3, w), DMatrix::zeros(3, w), DMatrix::zeros(3, w), DMatrix::zeros(3, w));
+        let (mut jt, mut jr) = (std::mem::take(&mut data.scratch[body]), std::mem::take(&mut data.jr[body]));
+        let (mut jtd, mut jrd) = (std::mem::take(&mut data.jt_dot[body]), std::mem::take(&mut data.jr_dot[body]));
         self.body_jacobians(data, body, point, &mut jt, &mut jr, Some((&mut jtd, &mut jrd)));
-        let mut out = [DMatrix::zeros(3, self.nx), DMatrix::zeros(3, self.nx)];
+        for o in out.iter_mut() {
+            o.fill(0.0);
+        }
         for (c, &col) in self.columns[body].iter().enumerate() {
             for a in 0..3 {
                 out[0][(a, col)] = jtd[(a, c)];
                 out[1][(a, col)] = jrd[(a, c)];
             }
         }
-        Ok(out)
+        data.scratch[body] = jt;
+        data.jr[body] = jr;
+        data.jt_dot[body] = jtd;
+        data.jr_dot[body] = jrd;
+        Ok(())
+    }
+
+    fn check_outputs(&self, out: &[DMatrix<f64>]) -> Result<()> {
+        if out.iter().any(|o| o.shape() != (3, self.nx)) {
+            return Err(DynamicsError::InvalidValue { name: "out".into(), reason: format!("every output must be 3 x {}", self.nx) });
+        }
+        Ok(())
     }
 
     fn check_body(&self, body: usize) -> Result<()> {
@@ -581,23 +644,43 @@ impl GaussModel {
 
     /// The projector `A = 1 - G_full^T (G G^T)^-1 G_full` of eq. (34), nx x nx.
     pub fn projector(&self, x: &[f64]) -> Result<DMatrix<f64>> {
-        self.check_x("x", x)?;
-        let (d, c) = (self.dim(), self.n_constraints());
-        let mut a = DMatrix::identity(self.nx, self.nx);
-        if c == 0 {
-            return Ok(a);
-        }
-        let mut g = DMatrix::zeros(c, d);
-        let mut gamma = DVector::zeros(c);
-        let zeros = vec![0.0; d];
-        self.chart.constraint_jacobian(&x[3..3 + d], &zeros, &mut g, &mut gamma);
-        let ggt_inv = (&g * g.transpose())
-            .try_inverse()
-            .ok_or_else(|| DynamicsError::Numerical("constraint Jacobian G G^T is singular".into()))?;
-        let p = g.transpose() * ggt_inv * &g;
-        let mut view = a.view_mut((3, 3), (d, d));
-        view -= p;
+        let mut a = DMatrix::zeros(self.nx, self.nx);
+        self.projector_into(&mut self.data(), x, &mut a)?;
         Ok(a)
+    }
+
+    /// [`Self::projector`] into `a` (nx x nx), on the buffers of `data` (no allocation).
+    pub fn projector_into(&self, data: &mut GaussData, x: &[f64], a: &mut DMatrix<f64>) -> Result<()> {
+        self.check_x("x", x)?;
+        if a.shape() != (self.nx, self.nx) {
+            return Err(DynamicsError::InvalidValue { name: "a".into(), reason: format!("must be {0} x {0}", self.nx) });
+        }
+        let (d, c) = (self.dim(), self.n_constraints());
+        a.fill_with_identity();
+        if c == 0 {
+            return Ok(());
+        }
+        let zeros = [0.0; MAX_D];
+        let t = &mut data.base;
+        self.chart.constraint_jacobian(&x[3..3 + d], &zeros[..d], &mut t.g, &mut t.gamma);
+        let g = &t.g;
+        for r in 0..c {
+            for q in 0..c {
+                data.ggt[(r, q)] = (0..d).map(|i| g[(r, i)] * g[(q, i)]).sum();
+            }
+        }
+        // Column j of Z = (G G^T)^-1 G, then A[3.., 3 + j] -= G^T Z_j.
+        for j in 0..d {
+            data.ggt_lu.copy_from(&data.ggt);
+            data.ggt_col.copy_from(&g.column(j));
+            solve::lu_solve_in_place(&mut data.ggt_lu, &mut data.ggt_col)
+                .map_err(|_| DynamicsError::Numerical("constraint Jacobian G G^T is singular".into()))?;
+            for i in 0..d {
+                let p: f64 = (0..c).map(|r| g[(r, i)] * data.ggt_col[r]).sum();
+                a[(3 + i, 3 + j)] -= p;
+            }
+        }
+        Ok(())
     }
 }
 
