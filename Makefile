@@ -27,10 +27,12 @@ PY      := $(VENV)/bin/python
 PKG     := envs/contactgym
 STAMPS  := $(VENV)/.stamps
 
-# Keep in step with pyproject.toml ([build-system], dependencies, the `test` extra).
+# Keep in step with pyproject.toml ([build-system], dependencies, the `ray` and `test` extras).
+# Ray (`evaluate.py --ray`, ~330 MB installed) is pinned: a driver and every node of
+# its cluster must run the same version. Not its `rllib` extra, which pins gymnasium==1.2.2.
 RUN_DEPS  := "maturin>=1.5,<2" "numpy>=1.24" "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" \
              "torch>=2.2" "tensorboard>=2.14" "tqdm>=4.60" "rich>=13" "pyyaml>=6" "matplotlib>=3.7" \
-             "imageio>=2.31" "imageio-ffmpeg>=0.4.9" "mujoco==3.17.0"
+             "imageio>=2.31" "imageio-ffmpeg>=0.4.9" "mujoco==3.17.0" "ray[default]==2.61.0"
 TEST_DEPS := "pytest>=7" "pin>=3" "example-robot-data>=4"
 
 # The extension is built against the venv's interpreter, by cargo and by maturin.

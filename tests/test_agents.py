@@ -89,6 +89,26 @@ def test_evaluate_script_writes_the_report(tmp_path):
     assert saved["seeds"] == [evaluation.HELD_OUT_SEED] and set(saved["agents"]) == {"never_reach"}
 
 
+def test_evaluation_without_ray(tmp_path):
+    """Ray is optional: with ``import ray`` failing, the evaluation runs serially
+    and ``--ray`` exits with status 2 saying what to install (tests/test_ray.py
+    runs it on a cluster)."""
+    import subprocess
+
+    out = tmp_path / "eval.json"
+    code = (
+        "import sys; sys.modules['ray'] = None\n"  # as if not installed: import ray raises ImportError
+        "from contactgym import evaluation\n"
+        "args = ['--baselines', 'never_reach', '--episodes', '1', '--workers', '1']\n"
+        f"assert evaluation.main(args + ['--out', {str(out)!r}]) == 0\n"
+        "sys.exit(evaluation.main(args + ['--ray']))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert json.loads(out.read_text())["agents"]["never_reach"]["success_rate"] >= 0.0
+    assert proc.returncode == 2, proc.stderr
+    assert "--ray needs Ray, which is not installed" in proc.stderr and "pip install 'ray[default]" in proc.stderr
+
+
 def test_wilson_interval():
     lo, hi = evaluation.wilson_interval(90, 100)
     assert lo == pytest.approx(0.8256, abs=1e-3) and hi == pytest.approx(0.9448, abs=1e-3)

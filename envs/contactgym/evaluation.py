@@ -2,9 +2,17 @@
 
     python agents/evaluate.py [--env contactgym/WallReach-v0] [--model runs/latest/model.zip]
         [--algo ppo] [--episodes 100] [--baselines all|none|a,b] [--workers 2] [--out runs/latest/eval.json]
-        [--physics rapier|mujoco|rapier,mujoco]
+        [--physics rapier|mujoco|rapier,mujoco] [--ray [ADDRESS]] [--actors N]
 
 (``contactgym eval`` takes the same options; both run :func:`main`.)
+
+``--ray`` spreads the episodes over the actors of a Ray cluster instead of
+``--workers`` local processes (:mod:`contactgym.distributed`): without ADDRESS on
+a new local Ray instance, else on the cluster at ADDRESS (``host:port`` of its
+head, or ``auto``), with ``--actors`` actors (default: one per CPU of the
+cluster). The outcomes are those of a serial run; the report gains ``"ray":
+{"address", "gcs_address", "actors", "nodes", "retried", "lost"}`` (episodes
+re-run after a worker died, and episodes lost: always 0 in a written report).
 
 Every agent plays the same ``--episodes`` episodes, seeded ``HELD_OUT_SEED + i``
 (never used in training), the trained one deterministically, on each engine of
@@ -184,20 +192,28 @@ def format_table(report: dict) -> str:
 
 def evaluate(
     env_id: str, model: Path | None, algo: str | None, episodes: int, baseline_names: list[str], workers: int, out: Path | None,
-    physics: list[str] | tuple[str, ...] = ("rapier",),
+    physics: list[str] | tuple[str, ...] = ("rapier",), ray=None,
 ) -> dict:
     """Plays the model (if any) and the baselines on ``episodes`` held-out seeds on
     every engine of ``physics``. Per agent, ``report["agents"][name]`` holds the first
     engine's summary and ``by_physics`` every engine's; ``outcomes`` the per-episode
     successes (per engine, per agent); with two engines, ``agreement[name]`` is the
-    fraction of seeds whose episode ends the same way (success or not) on both."""
+    fraction of seeds whose episode ends the same way (success or not) on both.
+    ``ray``: a :class:`contactgym.distributed.RaySettings` to play the episodes on
+    Ray actors instead of ``workers`` processes (same outcomes), recorded in
+    ``report["ray"]``."""
     physics = list(physics)
     seeds = [HELD_OUT_SEED + i for i in range(episodes)]
     report = {"env_id": env_id, "episodes": episodes, "seeds": seeds, "physics": physics, "agents": {}, "outcomes": {}}
     agents = (["__model__"] if model else []) + list(baseline_names)
     t = time.perf_counter()
     jobs = [(agent, s, engine) for engine in physics for agent in agents for s in seeds]
-    outcomes = run_episodes(env_id, jobs, workers, model, algo)
+    if ray is None:
+        outcomes = run_episodes(env_id, jobs, workers, model, algo)
+    else:
+        from contactgym.distributed import run_episodes_ray
+
+        outcomes, report["ray"] = run_episodes_ray(env_id, jobs, model, algo, ray)
     n_agents = len(agents)
     for e, engine in enumerate(physics):
         report["outcomes"][engine] = {}
@@ -240,10 +256,29 @@ def main(argv=None) -> int:
     p.add_argument("--physics", default="rapier",
                    help="the engine(s) to evaluate on, comma-separated: rapier, mujoco or rapier,mujoco (sim-to-sim)")
     p.add_argument("--out", type=Path, default=None)
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="play the episodes on Ray actors: on a new local Ray instance, or on the cluster at ADDRESS "
+                        "(host:port of its head node, or auto); needs ray installed")
+    p.add_argument("--actors", type=int, default=None,
+                   help="with --ray: the number of actors (default: one per CPU of the cluster)")
     a = p.parse_args(argv)
     if a.episodes < 1:
         print("error: --episodes must be >= 1", file=sys.stderr)
         return 2
+    if a.actors is not None and (a.ray is None or a.actors < 1):
+        print("error: --actors needs --ray and must be >= 1", file=sys.stderr)
+        return 2
+    settings = None
+    if a.ray is not None:
+        from contactgym import distributed
+
+        try:
+            distributed.import_ray()
+            distributed.gcs_endpoint(a.ray)
+        except (distributed.RayNotInstalled, ValueError) as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        settings = distributed.RaySettings(address=a.ray, actors=a.actors)
     names = list(baselines.BASELINES) if a.baselines == "all" else [] if a.baselines == "none" else a.baselines.split(",")
     for n in names:
         if n not in baselines.BASELINES:
@@ -262,8 +297,16 @@ def main(argv=None) -> int:
             print(f"error: model {a.model} not found", file=sys.stderr)
             return 2
         algo = algo or algo_of(a.model) or "ppo"
-    report = evaluate(a.env, a.model, algo, a.episodes, names, a.workers, a.out, physics=engines)
+    try:
+        report = evaluate(a.env, a.model, algo, a.episodes, names, a.workers, a.out, physics=engines, ray=settings)
+    except ConnectionError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     print(format_table(report))
+    if "ray" in report:
+        r = report["ray"]
+        print(f"ray: {r['actors']} actor(s) on {r['nodes']} node(s) of {r['gcs_address']}; "
+              f"{r['retried']} episode(s) re-run after a worker died, {r['lost']} lost")
     if a.out:
         print(f"report written to {a.out}")
     return 0

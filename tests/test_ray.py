@@ -1,0 +1,216 @@
+"""Distributed evaluation on a real two-node Ray cluster (:mod:`contactgym.distributed`).
+
+A head node and a worker node are started with ``ray start`` on 127.0.0.1, one
+CPU each, in a temporary ``--temp-dir`` of their own, every subprocess with a
+timeout. The finaliser of the ``cluster`` fixture runs even when a test fails:
+it kills, by process id, every process of this cluster (those whose command line
+names its temporary directory, and their descendants, such as the workers that
+rename themselves ``ray::...``) and checks that no raylet or gcs_server of it is
+left. It does not use ``ray stop``, which would stop every Ray on the machine.
+
+The evaluations (4 held-out episodes of ``reach_immediately`` and
+``never_reach`` on WallReach-v0, rapier) must equal the serial run episode by
+episode, bit for bit, including when an actor's process dies mid-run (the
+:data:`~contactgym.distributed.CRASH_ONCE_ENV` test hook): then the report
+counts the episodes re-run and none lost.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+
+ray = pytest.importorskip("ray", reason="ray is not installed (pip install 'ray[default]'): no Ray cluster to test on")
+
+from contactgym import distributed, evaluation  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+RAY_BIN = Path(sys.executable).with_name("ray")
+ENV_ID = "contactgym/WallReach-v0"
+AGENTS = ["reach_immediately", "never_reach"]
+EPISODES = 4
+JOBS = [(agent, evaluation.HELD_OUT_SEED + i, "rapier") for agent in AGENTS for i in range(EPISODES)]
+#: Bound on each ``ray start`` (and on ``ray status`` polls while the worker joins).
+START_TIMEOUT_S = 90
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _proc_table() -> dict[int, tuple[int, str]]:
+    """``pid -> (ppid, command line)`` of every process."""
+    table = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            cmdline = Path(f"/proc/{entry}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            stat = Path(f"/proc/{entry}/stat").read_text()
+        except OSError:
+            continue
+        ppid = int(stat.rpartition(")")[2].split()[1])
+        table[int(entry)] = (ppid, cmdline)
+    return table
+
+
+def cluster_processes(marker: str) -> dict[int, str]:
+    """The processes whose command line contains ``marker`` (the cluster's temp
+    dir), and all their descendants: ``pid -> command line``."""
+    table = _proc_table()
+    found = {pid for pid, (_, cmd) in table.items() if marker in cmd and pid != os.getpid()}
+    grew = True
+    while grew:
+        children = {pid for pid, (ppid, _) in table.items() if ppid in found and pid not in found}
+        grew = bool(children)
+        found |= children
+    return {pid: table[pid][1] for pid in found}
+
+
+def kill_cluster(marker: str, grace_s: float = 5.0) -> None:
+    """SIGTERM, then SIGKILL, every process of the cluster, by pid."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        procs = cluster_processes(marker)
+        for pid in procs:
+            try:
+                os.kill(pid, sig)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + grace_s
+        while cluster_processes(marker) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        if not cluster_processes(marker):
+            return
+
+
+def ray_start(args: list[str], env: dict) -> None:
+    r = subprocess.run([str(RAY_BIN), "start", *args], env=env, capture_output=True, text=True, timeout=START_TIMEOUT_S)
+    assert r.returncode == 0, f"ray start {' '.join(args)} failed:\n{r.stdout}\n{r.stderr}"
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A head node and a worker node on 127.0.0.1, one CPU each; yields
+    ``(address, crash_marker_path)``."""
+    temp = tempfile.mkdtemp(prefix="cgray-", dir="/tmp")  # short: Ray's socket paths live below it
+    crash_marker = os.path.join(temp, "crash-once")
+    env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", PYTHONPATH=os.pathsep.join(sys.path),
+               **{distributed.CRASH_ONCE_ENV: crash_marker})
+    port = free_port()
+    address = f"127.0.0.1:{port}"
+    common = ["--node-ip-address", "127.0.0.1", "--num-cpus", "1", "--temp-dir", temp, "--disable-usage-stats"]
+    try:
+        t = time.monotonic()
+        ray_start(["--head", "--port", str(port), "--include-dashboard", "false",
+                   "--ray-client-server-port", str(free_port()), "--dashboard-agent-listen-port", str(free_port()),
+                   *common], env)
+        ray_start(["--address", address, "--dashboard-agent-listen-port", str(free_port()), *common], env)
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while True:
+            r = subprocess.run([str(RAY_BIN), "status", "--address", address], env=env, capture_output=True, text=True,
+                               timeout=START_TIMEOUT_S)
+            if r.returncode == 0 and "2.0 CPU" in r.stdout.replace("0.0/2.0 CPU", "2.0 CPU"):
+                break
+            assert time.monotonic() < deadline, f"the worker node did not join within {START_TIMEOUT_S} s:\n{r.stdout}\n{r.stderr}"
+            time.sleep(1)
+        print(f"two-node cluster at {address} up in {time.monotonic() - t:.1f} s")
+        yield address, crash_marker
+    finally:
+        kill_cluster(temp)
+        left = {pid: cmd for pid, cmd in cluster_processes(temp).items()}
+        shutil.rmtree(temp, ignore_errors=True)
+        assert not any("raylet" in cmd or "gcs_server" in cmd for cmd in left.values()), f"left behind: {left}"
+        assert not left, f"left behind: {left}"
+
+
+@pytest.fixture(scope="module")
+def serial():
+    """The serial run of :data:`JOBS`: per-episode outcomes, and the report."""
+    outcomes = evaluation.run_episodes(ENV_ID, JOBS, 1, None, None, progress=False)
+    report = evaluation.evaluate(ENV_ID, None, None, EPISODES, AGENTS, 1, None)
+    return outcomes, report
+
+
+def test_cluster_evaluation_equals_serial(cluster, serial):
+    """Across both nodes (one actor each) every episode's outcome, the return a
+    float compared exactly, is the serial run's."""
+    address, _ = cluster
+    outcomes, record = distributed.run_episodes_ray(ENV_ID, JOBS, None, None, distributed.RaySettings(address), progress=False)
+    assert not ray.is_initialized()  # connected for the run, disconnected after it
+    assert record["actors"] == 2 and record["nodes"] == 2, record
+    assert record["retried"] == 0 and record["lost"] == 0, record
+    assert len(outcomes) == len(serial[0])
+    for got, want in zip(outcomes, serial[0]):
+        assert got == want
+
+
+def test_cli_report_equals_serial(cluster, serial, tmp_path):
+    """``agents/evaluate.py --ray ADDRESS`` writes the serial report (plus its
+    ``"ray"`` record) and prints the same table."""
+    address, _ = cluster
+    out = tmp_path / "eval.json"
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "agents" / "evaluate.py"), "--episodes", str(EPISODES), "--baselines", ",".join(AGENTS),
+         "--ray", address, "--out", str(out)],
+        capture_output=True, text=True, timeout=180, env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path)),
+    )
+    assert r.returncode == 0, r.stderr
+    report = json.loads(out.read_text())
+    record = report.pop("ray")
+    assert record["address"] == address and record["actors"] == 2 and record["nodes"] == 2 and record["lost"] == 0
+    want = dict(serial[1])
+    report.pop("wall_time_s"), want.pop("wall_time_s")
+    assert report == json.loads(json.dumps(want))
+    assert evaluation.format_table(serial[1]) in r.stdout
+    assert "0 lost" in r.stdout
+
+
+def test_killed_actor_episodes_are_rerun(cluster, serial):
+    """An actor's process dies (``os._exit``) at the start of an episode: Ray
+    restarts it and re-runs its episodes; the outcomes are still the serial ones,
+    the record says retried >= 1 and lost 0."""
+    address, crash_marker = cluster
+    Path(crash_marker).touch()  # armed: the first actor to start an episode consumes it and dies
+    outcomes, record = distributed.run_episodes_ray(ENV_ID, JOBS, None, None, distributed.RaySettings(address), progress=False)
+    assert not os.path.exists(crash_marker), "no actor crashed"
+    assert record["retried"] >= 1 and record["lost"] == 0, record
+    assert outcomes == serial[0]
+
+
+def test_episodes_of_a_dead_actor_go_to_the_others(cluster, serial, monkeypatch):
+    """Without restarts (``max_restarts=0``) the actor that dies stays dead: the
+    driver gives its unfinished episodes to the other actor; still the serial
+    outcomes, retried >= 1, lost 0."""
+    address, crash_marker = cluster
+    monkeypatch.setattr(distributed, "MAX_RESTARTS", 0)
+    monkeypatch.setattr(distributed, "MAX_TASK_RETRIES", 0)
+    Path(crash_marker).touch()
+    outcomes, record = distributed.run_episodes_ray(ENV_ID, JOBS, None, None, distributed.RaySettings(address), progress=False)
+    assert not os.path.exists(crash_marker), "no actor crashed"
+    assert record["retried"] >= 1 and record["lost"] == 0, record
+    assert outcomes == serial[0]
+
+
+def test_unreachable_address_is_a_clear_error():
+    """Nothing listening at the address: a ConnectionError naming it, quickly, not a hang."""
+    address = f"127.0.0.1:{free_port()}"
+    t = time.monotonic()
+    with pytest.raises(ConnectionError, match=f"no Ray cluster at {address}"):
+        distributed.run_episodes_ray(ENV_ID, JOBS[:1], None, None, distributed.RaySettings(address), progress=False)
+    assert time.monotonic() - t < distributed.CONNECT_TIMEOUT_S + 5
+    assert not ray.is_initialized()
+    with pytest.raises(ValueError, match="bad Ray address"):
+        distributed.gcs_endpoint("nowhere")
+    assert evaluation.main(["--episodes", "1", "--baselines", "never_reach", "--ray", address]) == 2
