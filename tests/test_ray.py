@@ -39,7 +39,7 @@ RAY_BIN = Path(sys.executable).with_name("ray")
 ENV_ID = "contactgym/WallReach-v0"
 AGENTS = ["reach_immediately", "never_reach"]
 EPISODES = 4
-JOBS = [(agent, evaluation.HELD_OUT_SEED + i, "rapier") for agent in AGENTS for i in range(EPISODES)]
+JOBS = evaluation.evaluation_jobs(AGENTS, EPISODES, ["rapier"])
 #: Bound on each ``ray start`` (and on ``ray status`` polls while the worker joins).
 START_TIMEOUT_S = 90
 
@@ -79,8 +79,9 @@ def cluster_processes(marker: str) -> dict[int, str]:
     return {pid: table[pid][1] for pid in found}
 
 
-def kill_cluster(marker: str, grace_s: float = 5.0) -> None:
-    """SIGTERM, then SIGKILL, every process of the cluster, by pid."""
+def kill_cluster(marker: str, grace_s: float = 1.0) -> None:
+    """SIGTERM, then SIGKILL (as `ray stop --force`; the raylet and the GCS
+    outlive a SIGTERM), every process of the cluster, by pid."""
     for sig in (signal.SIGTERM, signal.SIGKILL):
         procs = cluster_processes(marker)
         for pid in procs:
@@ -139,8 +140,7 @@ def cluster():
 def serial():
     """The serial run of :data:`JOBS`: per-episode outcomes, and the report."""
     outcomes = evaluation.run_episodes(ENV_ID, JOBS, 1, None, None, progress=False)
-    report = evaluation.evaluate(ENV_ID, None, None, EPISODES, AGENTS, 1, None)
-    return outcomes, report
+    return outcomes, evaluation.report_of(ENV_ID, EPISODES, ["rapier"], AGENTS, None, outcomes)
 
 
 def test_cluster_evaluation_equals_serial(cluster, serial):
@@ -154,6 +154,21 @@ def test_cluster_evaluation_equals_serial(cluster, serial):
     assert len(outcomes) == len(serial[0])
     for got, want in zip(outcomes, serial[0]):
         assert got == want
+
+
+def test_saved_model_on_the_cluster_equals_serial(cluster, tmp_path):
+    """A saved SB3 model (PPO, untrained: its weights are what matters) is loaded
+    by each actor from its path; its deterministic episodes equal the serial ones."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    path = tmp_path / "model.zip"
+    PPO("MlpPolicy", gym.make(ENV_ID), seed=0, device="cpu").save(path)
+    jobs = [("__model__", evaluation.HELD_OUT_SEED + i, "rapier") for i in range(2)]
+    want = evaluation.run_episodes(ENV_ID, jobs, 1, path, "ppo", progress=False)
+    got, record = distributed.run_episodes_ray(ENV_ID, jobs, path, "ppo", distributed.RaySettings(cluster[0]), progress=False)
+    assert record["nodes"] == 2 and record["lost"] == 0, record
+    assert got == want
 
 
 def test_cli_report_equals_serial(cluster, serial, tmp_path):
@@ -170,9 +185,8 @@ def test_cli_report_equals_serial(cluster, serial, tmp_path):
     report = json.loads(out.read_text())
     record = report.pop("ray")
     assert record["address"] == address and record["actors"] == 2 and record["nodes"] == 2 and record["lost"] == 0
-    want = dict(serial[1])
-    report.pop("wall_time_s"), want.pop("wall_time_s")
-    assert report == json.loads(json.dumps(want))
+    report.pop("wall_time_s")
+    assert report == json.loads(json.dumps(serial[1]))
     assert evaluation.format_table(serial[1]) in r.stdout
     assert "0 lost" in r.stdout
 

@@ -190,30 +190,19 @@ def format_table(report: dict) -> str:
     return "\n".join(rows)
 
 
-def evaluate(
-    env_id: str, model: Path | None, algo: str | None, episodes: int, baseline_names: list[str], workers: int, out: Path | None,
-    physics: list[str] | tuple[str, ...] = ("rapier",), ray=None,
-) -> dict:
-    """Plays the model (if any) and the baselines on ``episodes`` held-out seeds on
-    every engine of ``physics``. Per agent, ``report["agents"][name]`` holds the first
-    engine's summary and ``by_physics`` every engine's; ``outcomes`` the per-episode
-    successes (per engine, per agent); with two engines, ``agreement[name]`` is the
-    fraction of seeds whose episode ends the same way (success or not) on both.
-    ``ray``: a :class:`contactgym.distributed.RaySettings` to play the episodes on
-    Ray actors instead of ``workers`` processes (same outcomes), recorded in
-    ``report["ray"]``."""
-    physics = list(physics)
+def evaluation_jobs(agents: list[str], episodes: int, physics: list[str]) -> list[tuple[str, int, str]]:
+    """The ``(agent, seed, physics)`` jobs of an evaluation, in the order
+    :func:`report_of` reads their outcomes: per engine, per agent, per seed."""
     seeds = [HELD_OUT_SEED + i for i in range(episodes)]
-    report = {"env_id": env_id, "episodes": episodes, "seeds": seeds, "physics": physics, "agents": {}, "outcomes": {}}
-    agents = (["__model__"] if model else []) + list(baseline_names)
-    t = time.perf_counter()
-    jobs = [(agent, s, engine) for engine in physics for agent in agents for s in seeds]
-    if ray is None:
-        outcomes = run_episodes(env_id, jobs, workers, model, algo)
-    else:
-        from contactgym.distributed import run_episodes_ray
+    return [(agent, s, engine) for engine in physics for agent in agents for s in seeds]
 
-        outcomes, report["ray"] = run_episodes_ray(env_id, jobs, model, algo, ray)
+
+def report_of(env_id: str, episodes: int, physics: list[str], agents: list[str], algo: str | None, outcomes: list[dict]) -> dict:
+    """The report of the outcomes of :func:`evaluation_jobs` (``agents`` holding
+    ``"__model__"`` for the model, reported under ``algo``); :func:`evaluate`
+    describes it."""
+    seeds = [HELD_OUT_SEED + i for i in range(episodes)]
+    report = {"env_id": env_id, "episodes": episodes, "seeds": seeds, "physics": list(physics), "agents": {}, "outcomes": {}}
     n_agents = len(agents)
     for e, engine in enumerate(physics):
         report["outcomes"][engine] = {}
@@ -230,6 +219,35 @@ def evaluate(
             label: sum(x == y for x, y in zip(report["outcomes"][a][label], report["outcomes"][b][label])) / episodes
             for label in report["agents"]
         }
+    return report
+
+
+def evaluate(
+    env_id: str, model: Path | None, algo: str | None, episodes: int, baseline_names: list[str], workers: int, out: Path | None,
+    physics: list[str] | tuple[str, ...] = ("rapier",), ray=None,
+) -> dict:
+    """Plays the model (if any) and the baselines on ``episodes`` held-out seeds on
+    every engine of ``physics``. Per agent, ``report["agents"][name]`` holds the first
+    engine's summary and ``by_physics`` every engine's; ``outcomes`` the per-episode
+    successes (per engine, per agent); with two engines, ``agreement[name]`` is the
+    fraction of seeds whose episode ends the same way (success or not) on both.
+    ``ray``: a :class:`contactgym.distributed.RaySettings` to play the episodes on
+    Ray actors instead of ``workers`` processes (same outcomes), recorded in
+    ``report["ray"]``."""
+    physics = list(physics)
+    agents = (["__model__"] if model else []) + list(baseline_names)
+    t = time.perf_counter()
+    jobs = evaluation_jobs(agents, episodes, physics)
+    record = None
+    if ray is None:
+        outcomes = run_episodes(env_id, jobs, workers, model, algo)
+    else:
+        from contactgym.distributed import run_episodes_ray
+
+        outcomes, record = run_episodes_ray(env_id, jobs, model, algo, ray)
+    report = report_of(env_id, episodes, physics, agents, algo, outcomes)
+    if record is not None:
+        report["ray"] = record
     report["wall_time_s"] = time.perf_counter() - t
     if out:
         out.parent.mkdir(parents=True, exist_ok=True)
