@@ -143,11 +143,36 @@ def serial():
     return outcomes, evaluation.report_of(ENV_ID, EPISODES, ["rapier"], AGENTS, None, outcomes)
 
 
-def test_cluster_evaluation_equals_serial(cluster, serial):
+class RecordingBar:
+    """Stands in for ``tqdm.tqdm``: records the bar's total and its updates."""
+
+    made: list["RecordingBar"] = []
+
+    def __init__(self, total=None, disable=None, **kw):
+        self.total, self.disable, self.updates = total, disable, []
+        RecordingBar.made.append(self)
+
+    def update(self, n=1):
+        self.updates.append(n)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_cluster_evaluation_equals_serial(cluster, serial, monkeypatch):
     """Across both nodes (one actor each) every episode's outcome, the return a
-    float compared exactly, is the serial run's."""
+    float compared exactly, is the serial run's; the progress bar counts every
+    episode as it comes back."""
+    import tqdm
+
     address, _ = cluster
-    outcomes, record = distributed.run_episodes_ray(ENV_ID, JOBS, None, None, distributed.RaySettings(address), progress=False)
+    monkeypatch.setattr(tqdm, "tqdm", RecordingBar)
+    outcomes, record = distributed.run_episodes_ray(ENV_ID, JOBS, None, None, distributed.RaySettings(address))
+    (bar,) = RecordingBar.made
+    assert bar.total == len(JOBS) and bar.updates == [1] * len(JOBS) and bar.disable is None
     assert not ray.is_initialized()  # connected for the run, disconnected after it
     assert record["actors"] == 2 and record["nodes"] == 2, record
     assert record["retried"] == 0 and record["lost"] == 0, record
