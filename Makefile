@@ -28,7 +28,7 @@ PKG     := envs/contactgym
 STAMPS  := $(VENV)/.stamps
 
 # Keep in step with pyproject.toml ([build-system], dependencies, the `ray` and `test` extras).
-# Ray (`evaluate.py --ray`, ~330 MB installed) is pinned: a driver and every node of
+# Ray (`evaluate.py --ray`, ~310 MB installed with its dependencies) is pinned: a driver and every node of
 # its cluster must run the same version. Not its `rllib` extra, which pins gymnasium==1.2.2.
 RUN_DEPS  := "maturin>=1.5,<2" "numpy>=1.24" "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" \
              "torch>=2.2" "tensorboard>=2.14" "tqdm>=4.60" "rich>=13" "pyyaml>=6" "matplotlib>=3.7" \
