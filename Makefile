@@ -28,11 +28,12 @@ PKG     := envs/contactgym
 STAMPS  := $(VENV)/.stamps
 
 # Keep in step with pyproject.toml ([build-system], dependencies, the `ray` and `test` extras).
-# Ray (`evaluate.py --ray`, ~310 MB installed with its dependencies) is pinned: a driver and every node of
-# its cluster must run the same version. Not its `rllib` extra, which pins gymnasium==1.2.2.
+# Ray (`evaluate.py --ray`, `agents/train_rllib.py`; ~310 MB installed with its dependencies, RLlib's 374 MB of
+# pandas, pyarrow and scipy on top) is pinned: a driver and every node of its cluster must run the same
+# version. Its `rllib` extra pins gymnasium==1.2.2, which the resolver then picks for `gymnasium>=1.0`.
 RUN_DEPS  := "maturin>=1.5,<2" "numpy>=1.24" "gymnasium>=1.0" "stable-baselines3>=2.3" "sb3-contrib>=2.3" \
              "torch>=2.2" "tensorboard>=2.14" "tqdm>=4.60" "rich>=13" "pyyaml>=6" "matplotlib>=3.7" \
-             "imageio>=2.31" "imageio-ffmpeg>=0.4.9" "mujoco==3.17.0" "ray[default]==2.61.0"
+             "imageio>=2.31" "imageio-ffmpeg>=0.4.9" "mujoco==3.17.0" "ray[default,rllib]==2.61.0"
 TEST_DEPS := "pytest>=7" "pin>=3" "example-robot-data>=4"
 
 # The extension is built against the venv's interpreter, by cargo and by maturin.

@@ -253,3 +253,30 @@ def test_unreachable_address_is_a_clear_error():
     with pytest.raises(ValueError, match="bad Ray address"):
         distributed.gcs_endpoint("nowhere")
     assert evaluation.main(["--episodes", "1", "--baselines", "never_reach", "--ray", address]) == 2
+
+
+def test_rllib_trains_on_the_cluster_and_its_policy_evaluates(cluster, tmp_path):
+    """RLlib's PPO runs a few iterations with 2 env runners on the two nodes (one
+    each), writes its checkpoint, and the checkpoint plays as an evaluation agent
+    that honours the action masks."""
+    pytest.importorskip("ray.rllib", reason="RLlib is not installed (pip install 'ray[rllib]')")
+    from contactgym import rllib
+
+    address, _ = cluster
+    small = {"train_batch_size": 64, "minibatch_size": 32, "num_epochs": 1, "physics": "rapier"}
+    summary = rllib.train(ENV_ID, 128, 0, 2, address, tmp_path / "run", overrides=small, progress=False)
+    assert summary["steps"] >= 128 and summary["iterations"] >= 2
+    assert (tmp_path / "run" / "checkpoint" / rllib.POLICY_COMPONENT).is_dir()
+    assert evaluation.algo_of(tmp_path / "run") == "rllib_ppo"
+    report = evaluation.evaluate(ENV_ID, tmp_path / "run", "rllib_ppo", 1, [], 1, None, physics=["rapier"])
+    assert list(report["agents"]) == ["rllib_ppo"] and report["episodes"] == 1
+    # The greedy action is always one the mask allows.
+    import gymnasium as gym
+
+    env = gym.make(ENV_ID)
+    policy = rllib.RLlibPolicy(tmp_path / "run")
+    obs, _ = env.reset(seed=evaluation.HELD_OUT_SEED)
+    for _ in range(5):
+        a = policy(obs, env.unwrapped)
+        assert env.unwrapped.action_masks()[a]
+        obs, *_ = env.step(a)

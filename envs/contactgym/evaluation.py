@@ -96,6 +96,20 @@ class ModelPolicy:
         return int(action)
 
 
+#: The algorithms ``--algo`` names: those of SB3 (``agents/train.py``) and RLlib's PPO (``agents/train_rllib.py``).
+EVAL_ALGOS = ALGOS + ("rllib_ppo",)
+
+
+def load_policy(path: Path, algo: str):
+    """A trained agent as a policy: an SB3 model file (:class:`ModelPolicy`) or, for
+    ``rllib_ppo``, an RLlib checkpoint or run directory (:class:`contactgym.rllib.RLlibPolicy`)."""
+    if algo == "rllib_ppo":
+        from contactgym.rllib import RLlibPolicy
+
+        return RLlibPolicy(Path(path))
+    return ModelPolicy(Path(path), algo)
+
+
 def play(env, policy, seed: int) -> dict:
     """One episode; its outcome."""
     obs, info = env.reset(seed=seed)
@@ -135,7 +149,7 @@ def _play_one(job: tuple[str, int, str]) -> dict:
     agent, seed, physics = job
     policies = _W["policies"]
     if agent not in policies:
-        policies[agent] = ModelPolicy(Path(_W["model"]), _W["algo"]) if agent == "__model__" else baselines.make_baseline(agent)
+        policies[agent] = load_policy(Path(_W["model"]), _W["algo"]) if agent == "__model__" else baselines.make_baseline(agent)
     return play(_env(physics), policies[agent], seed)
 
 
@@ -256,8 +270,9 @@ def evaluate(
 
 
 def algo_of(model: Path) -> str | None:
-    """The algorithm recorded in the run's config.json (next to the model or one up)."""
-    for d in (model.resolve().parent, model.resolve().parent.parent):
+    """The algorithm recorded in the run's config.json (next to the model or one up;
+    in the directory itself for an RLlib run directory)."""
+    for d in (model.resolve(), model.resolve().parent, model.resolve().parent.parent):
         if (d / "config.json").is_file():
             return json.loads((d / "config.json").read_text()).get("algo")
     return None
@@ -266,8 +281,9 @@ def algo_of(model: Path) -> str | None:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--env", default="contactgym/WallReach-v0")
-    p.add_argument("--model", type=Path, default=None, help="a saved model (zip); none evaluates the baselines only")
-    p.add_argument("--algo", choices=ALGOS, default=None, help="the model's algorithm (default: from its run's config.json)")
+    p.add_argument("--model", type=Path, default=None,
+                   help="a saved model (an SB3 zip, or an RLlib checkpoint or run directory); none evaluates the baselines only")
+    p.add_argument("--algo", choices=EVAL_ALGOS, default=None, help="the model's algorithm (default: from its run's config.json)")
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--baselines", default="all", help="all, none, or a comma-separated list")
     p.add_argument("--workers", type=int, default=2)
@@ -311,10 +327,13 @@ def main(argv=None) -> int:
             return 2
     algo = a.algo
     if a.model is not None:
-        if not a.model.is_file():
+        if not a.model.exists():
             print(f"error: model {a.model} not found", file=sys.stderr)
             return 2
         algo = algo or algo_of(a.model) or "ppo"
+        if a.model.is_dir() != (algo == "rllib_ppo"):
+            print(f"error: model {a.model}: an SB3 model is a file, an RLlib checkpoint ({algo!r} given) a directory", file=sys.stderr)
+            return 2
     try:
         report = evaluate(a.env, a.model, algo, a.episodes, names, a.workers, a.out, physics=engines, ray=settings)
     except ConnectionError as e:

@@ -31,9 +31,9 @@ def _demo_policy(spec: str, algo: str | None):
     if spec in baselines.BASELINES:
         return baselines.make_baseline(spec)
     p = Path(spec)
-    if not p.is_file():
-        raise CliError(f"--policy {spec!r} is neither a baseline ({', '.join(baselines.BASELINES)}) nor a model file")
-    return evaluation.ModelPolicy(p, algo or evaluation.algo_of(p) or "ppo")
+    if not p.exists():
+        raise CliError(f"--policy {spec!r} is neither a baseline ({', '.join(baselines.BASELINES)}) nor a model file or RLlib checkpoint")
+    return evaluation.load_policy(p, algo or evaluation.algo_of(p) or "ppo")
 
 
 def run(args: argparse.Namespace) -> int:
