@@ -82,6 +82,7 @@ struct Work {
     /// `A_q Tdot xdot` of a mapped level.
     shift: DVector<f64>,
     hierarchy: Hierarchy,
+    rows: Vec<usize>,
     /// The solution `(qdd, lambda)` in the tangent variables.
     tangent_x: DVector<f64>,
 }
@@ -105,6 +106,7 @@ impl Work {
             motion_rhs: DVector::zeros(0),
             shift: DVector::zeros(0),
             hierarchy: Hierarchy { n: 0, levels: Vec::new() },
+            rows: Vec::new(),
             tangent_x: DVector::zeros(0),
         }
     }
@@ -212,17 +214,16 @@ impl GaussFormulation {
         let nl: usize = ctrl.contacts().iter().map(|c| c.spec.n_lambda()).sum();
         let motion_rows: usize = ctrl.contacts().iter().map(|c| c.spec.motion_rows()).sum();
         let tan_h = ctrl.hierarchy();
-        let mut rows = [0usize; 16];
+        // Rows per level of the eq. (37) hierarchy (reused: allocates only when the stack grows).
         let kinds = ctrl.level_kinds();
-        assert!(kinds.len() <= rows.len(), "more levels than the eq. (37) workspace holds");
-        for (k, kind) in kinds.iter().enumerate() {
-            rows[k] = match kind {
-                LevelKind::Dynamics => nb + c,
-                _ => tan_h.levels[k].rows(),
-            };
-        }
-        let rows = &rows[..kinds.len()];
-        w.fit(nv, nx, nl, motion_rows, rows, tan_h);
+        let mut rows = std::mem::take(&mut w.rows);
+        rows.clear();
+        rows.extend(kinds.iter().enumerate().map(|(k, kind)| match kind {
+            LevelKind::Dynamics => nb + c,
+            _ => tan_h.levels[k].rows(),
+        }));
+        w.fit(nv, nx, nl, motion_rows, &rows, tan_h);
+        w.rows = rows;
         let n = nx + nl;
         g.from_tangent_into(data, q, v, &mut w.x, &mut w.xd)?;
         // Chart map a = T xddot + Tdot xdot.
