@@ -2,7 +2,9 @@
 
 A head node and a worker node are started with ``ray start`` on 127.0.0.1, one
 CPU each, in a temporary ``--temp-dir`` of their own, every subprocess with a
-timeout. The finaliser of the ``cluster`` fixture runs even when a test fails:
+timeout. Ray's token authentication (on by default) is kept: the nodes and this
+process (the driver) read one token from the temporary directory
+(``RAY_AUTH_TOKEN_PATH``), as every node of a real cluster reads the head's. The finaliser of the ``cluster`` fixture runs even when a test fails:
 it kills, by process id, every process of this cluster (those whose command line
 names its temporary directory, and their descendants, such as the workers that
 rename themselves ``ray::...``) and checks that no raylet or gcs_server of it is
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -107,6 +110,11 @@ def cluster():
     ``(address, crash_marker_path)``."""
     temp = tempfile.mkdtemp(prefix="cgray-", dir="/tmp")  # short: Ray's socket paths live below it
     crash_marker = os.path.join(temp, "crash-once")
+    token = Path(temp) / "auth_token"
+    token.write_text(secrets.token_hex(32))  # the form of `ray get-auth-token --generate`
+    token.chmod(0o600)
+    saved_token_path = os.environ.get("RAY_AUTH_TOKEN_PATH")
+    os.environ["RAY_AUTH_TOKEN_PATH"] = str(token)
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", PYTHONPATH=os.pathsep.join(sys.path),
                **{distributed.CRASH_ONCE_ENV: crash_marker})
     port = free_port()
@@ -129,6 +137,10 @@ def cluster():
         print(f"two-node cluster at {address} up in {time.monotonic() - t:.1f} s")
         yield address, crash_marker
     finally:
+        if saved_token_path is None:
+            os.environ.pop("RAY_AUTH_TOKEN_PATH", None)
+        else:
+            os.environ["RAY_AUTH_TOKEN_PATH"] = saved_token_path
         kill_cluster(temp)
         left = {pid: cmd for pid, cmd in cluster_processes(temp).items()}
         shutil.rmtree(temp, ignore_errors=True)
@@ -263,7 +275,7 @@ def test_rllib_trains_on_the_cluster_and_its_policy_evaluates(cluster, tmp_path)
     from contactgym import rllib
 
     address, _ = cluster
-    small = {"train_batch_size": 64, "minibatch_size": 32, "num_epochs": 1, "physics": "rapier"}
+    small = {"train_batch_size": 64, "minibatch_size": 32, "num_epochs": 1, "physics": "rapier", "normalize_obs": True}
     summary = rllib.train(ENV_ID, 128, 0, 2, address, tmp_path / "run", overrides=small, progress=False)
     assert summary["steps"] >= 128 and summary["iterations"] >= 2
     assert (tmp_path / "run" / "checkpoint" / rllib.POLICY_COMPONENT).is_dir()

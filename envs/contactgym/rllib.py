@@ -10,15 +10,21 @@ Action masks are honoured: each environment is wrapped by
 "action_mask": env.action_masks()}``, and the policy is RLlib's
 ``ActionMaskingTorchRLModule`` (a PPO module that sets the logits of the masked
 actions to the float minimum before sampling, in exploration, inference and
-training alike). :class:`PriorMaskingModule` adds the action prior of the SB3
-agent (``agents/hyperparams/ppo.yml``: the initial bias of the action head), so
-that both agents start from the same policy.
+training alike). :class:`PriorMaskingModule` adds an action prior (the initial
+bias of the action head), as the SB3 agent's ``PriorMlpPolicy`` does. With
+``normalize_obs`` the observation (not the mask) goes through RLlib's running
+mean/std filter, as SB3's ``VecNormalize`` does for the SB3 agent.
+
+Hyperparameters: :data:`DEFAULTS`, overridden per environment by
+``agents/hyperparams/rllib_ppo.yml`` (``agents/train_rllib.py``).
 
 The run directory holds ``config.json`` (``"algo": "rllib_ppo"`` and the
 hyperparameters), ``checkpoint_<steps>/`` every ``--checkpoint-every`` sampled
 steps and ``checkpoint/`` at the end (``Algorithm.save_to_path``); the policy of
 a checkpoint is its ``learner_group/learner/rl_module/default_policy``
-component, which :class:`RLlibPolicy` loads without Ray's runtime.
+component and the observation filter's statistics its
+``env_runner/env_to_module_connector`` component, which :class:`RLlibPolicy`
+loads without Ray's runtime.
 
 Ray's ``rllib`` extra (``ray[rllib]==2.61.0``) pins ``gymnasium==1.2.2``: the
 ``.venv`` uses that version, which stable-baselines3 accepts.
@@ -41,23 +47,35 @@ MASKED_PREFIX = "contactgym-masked:"
 ALGO = "rllib_ppo"
 #: The checkpoint component holding the policy (the RLModule of the default module id).
 POLICY_COMPONENT = Path("learner_group") / "learner" / "rl_module" / "default_policy"
+#: The checkpoint file holding the statistics of the observation filter (``normalize_obs``).
+FILTER_STATE = Path("env_runner") / "env_to_module_connector" / "ObservationsFilter" / "state.pkl"
 
-#: Defaults per environment, in the spirit of ``agents/hyperparams/ppo.yml``.
-HYPERPARAMS = {
-    "contactgym/WallReach-v0": dict(
-        timesteps=36000, physics="mujoco", lr=1e-3, gamma=0.95, lambda_=0.95, train_batch_size=512, minibatch_size=64,
-        num_epochs=10, clip_param=0.2, entropy_coeff=0.0, hiddens=[64, 64], action_prior=[3.0, -1.0, -1.0, 1.5, -3.0],
-    ),
-}
-GENERIC = dict(
+#: Hyperparameters of a run that its configuration does not give
+#: (``agents/hyperparams/rllib_ppo.yml`` gives them per environment). RLlib's names;
+#: ``train_batch_size`` is per learner (there is one), ``hiddens`` the sizes of the
+#: policy's and value function's hidden layers, ``action_prior`` the initial logits
+#: of the action head (``None``: zero), ``normalize_obs`` a running mean/std filter of
+#: the environment's observation (RLlib's ``MeanStdFilter``; the mask is left as is).
+DEFAULTS = dict(
     timesteps=20000, physics="rapier", lr=3e-4, gamma=0.98, lambda_=0.95, train_batch_size=512, minibatch_size=128,
-    num_epochs=10, clip_param=0.2, entropy_coeff=0.01, hiddens=[64, 64], action_prior=None,
+    num_epochs=10, clip_param=0.2, entropy_coeff=0.01, hiddens=[64, 64], action_prior=None, normalize_obs=False,
 )
+
+
+def hyperparams(overrides: dict | None = None) -> dict:
+    """:data:`DEFAULTS` updated by ``overrides``; ``ValueError`` naming an unknown key."""
+    overrides = dict(overrides or {})
+    unknown = sorted(set(overrides) - set(DEFAULTS))
+    if unknown:
+        raise ValueError(f"unknown RLlib hyperparameters {unknown}; expected some of {sorted(DEFAULTS)}")
+    return {**DEFAULTS, **overrides}
 
 
 class MaskedObservations(gym.ObservationWrapper):
     """The environment's observation with its action mask, as RLlib's action-masking
-    module reads it: ``{"observations": obs, "action_mask": float32 0/1 per action}``."""
+    module reads it: ``{"observations": obs, "action_mask": 0/1 per action}``. The
+    mask's space is ``MultiDiscrete([2] * n)``, so that RLlib's ``MeanStdFilter``,
+    which filters the Boxes of a Dict observation, leaves it as it is."""
 
     def __init__(self, env: gym.Env):
         super().__init__(env)
@@ -65,11 +83,11 @@ class MaskedObservations(gym.ObservationWrapper):
             raise ValueError(f"action masks need a Discrete action space, not {env.action_space}")
         n = int(env.action_space.n)
         self.observation_space = gym.spaces.Dict(
-            {"observations": env.observation_space, "action_mask": gym.spaces.Box(0.0, 1.0, shape=(n,), dtype=np.float32)}
+            {"observations": env.observation_space, "action_mask": gym.spaces.MultiDiscrete(np.full(n, 2))}
         )
 
     def observation(self, obs):
-        return {"observations": obs, "action_mask": np.asarray(self.env.unwrapped.action_masks(), dtype=np.float32)}
+        return {"observations": obs, "action_mask": np.asarray(self.env.unwrapped.action_masks(), dtype=np.int64)}
 
 
 def masked_env_name(env_id: str) -> str:
@@ -91,16 +109,29 @@ def _module_class():
     return PriorMaskingModule
 
 
+def _observation_filter(env=None, spaces=None, device=None):
+    """The env-to-module connector of ``normalize_obs``:
+    :class:`contactgym.rllib_module.ObservationsFilter`, a running mean/std filter of
+    the observation (not the mask), synchronised across the env runners after each
+    iteration and saved with the checkpoints."""
+    from contactgym.rllib_module import ObservationsFilter
+
+    return ObservationsFilter()
+
+
 def ppo_config(env_id: str, hp: dict, num_env_runners: int, seed: int):
     """The RLlib ``PPOConfig`` of a run (new API stack, one local learner)."""
     from ray.rllib.algorithms.ppo import PPOConfig
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
     env_config = {"physics": hp["physics"]} if hp.get("physics") else {}
+    runners = dict(num_env_runners=num_env_runners, num_envs_per_env_runner=1, num_cpus_per_env_runner=1)
+    if hp["normalize_obs"]:
+        runners["env_to_module_connector"] = _observation_filter
     return (
         PPOConfig()
         .environment(env=masked_env_name(env_id), env_config=env_config)
-        .env_runners(num_env_runners=num_env_runners, num_envs_per_env_runner=1, num_cpus_per_env_runner=1)
+        .env_runners(**runners)
         .learners(num_learners=0)
         .training(
             lr=hp["lr"], gamma=hp["gamma"], lambda_=hp["lambda_"], train_batch_size_per_learner=hp["train_batch_size"],
@@ -126,12 +157,12 @@ def train(env_id: str, timesteps: int, seed: int, num_env_runners: int, address:
           checkpoint_every: int = 0, overrides: dict | None = None, progress: bool = True) -> dict:
     """Trains PPO until ``timesteps`` environment steps are sampled (whole
     iterations: the last one may go past), checkpointing into ``out``; returns
-    the run summary (also ``out/summary.json``)."""
+    the run summary (also ``out/summary.json``). The hyperparameters are
+    :data:`DEFAULTS` with ``overrides``."""
     import ray
     from tqdm import tqdm
 
-    hp = dict(HYPERPARAMS.get(env_id, GENERIC))
-    hp.update(overrides or {})
+    hp = hyperparams(overrides)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps({"algo": ALGO, "env": env_id, "seed": seed, "timesteps": timesteps,
@@ -174,9 +205,30 @@ def policy_dir(path: Path) -> Path:
     raise FileNotFoundError(f"{path}: no RLlib policy (expected a checkpoint with {POLICY_COMPONENT}/)")
 
 
+def observation_filter(path: Path):
+    """The observation filter a checkpoint (or a run directory's final checkpoint)
+    was trained with, as ``obs -> filtered obs`` with its statistics frozen, or
+    ``None`` if it was trained without ``normalize_obs``."""
+    import pickle
+
+    from ray.rllib.utils.filter import MeanStdFilter, RunningStat
+
+    path = Path(path)
+    for candidate in (path / FILTER_STATE, path / "checkpoint" / FILTER_STATE):
+        if candidate.is_file():
+            with open(candidate, "rb") as f:
+                state = pickle.load(f)[None]
+            f = MeanStdFilter(tuple(state["shape"]), demean=state["de_mean_to_zero"], destd=state["de_std_to_one"],
+                              clip=state["clip_by_value"])
+            f.running_stats = RunningStat.from_state(state["running_stats"][0])
+            return lambda obs: np.asarray(f(np.asarray(obs, np.float64), update=False), dtype=np.float32)
+    return None
+
+
 class RLlibPolicy:
     """A trained RLlib PPO policy as an evaluation agent ``(obs, env) -> action``:
-    the greedy action (largest logit) among those the environment's mask allows."""
+    the greedy action (largest logit) among those the environment's mask allows,
+    on the observation filtered as in training (:func:`observation_filter`)."""
 
     name = ALGO
 
@@ -186,6 +238,7 @@ class RLlibPolicy:
 
         _module_class()
         self.module = RLModule.from_checkpoint(str(policy_dir(path).resolve()))
+        self.filter = observation_filter(path)
         self.torch = torch
 
     def reset(self) -> None:
@@ -194,14 +247,18 @@ class RLlibPolicy:
     def __call__(self, obs, env) -> int:
         torch = self.torch
         mask = np.asarray(env.action_masks(), dtype=np.float32)
-        batch = {"obs": {"observations": torch.as_tensor(np.asarray(obs, np.float32)[None]), "action_mask": torch.as_tensor(mask[None])}}
+        obs = self.filter(obs) if self.filter is not None else np.asarray(obs, np.float32)
+        batch = {"obs": {"observations": torch.as_tensor(obs[None]), "action_mask": torch.as_tensor(mask[None])}}
         with torch.no_grad():
             logits = self.module.forward_inference(batch)["action_dist_inputs"][0].numpy()
         logits = np.where(mask > 0, logits, -np.inf)
         return int(np.argmax(logits))
 
 
-def main(argv=None) -> int:
+def main(argv=None, entries: dict | None = None) -> int:
+    """The command line of ``agents/train_rllib.py``; ``entries`` maps environment
+    ids to their hyperparameters (``agents/hyperparams/rllib_ppo.yml``), which
+    override :data:`DEFAULTS`."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--env", default="contactgym/WallReach-v0")
     p.add_argument("--timesteps", type=int, default=None, help="environment steps to sample (default: the environment's budget)")
@@ -223,8 +280,14 @@ def main(argv=None) -> int:
     if args.env not in gym.registry:
         print(f"error: unknown environment {args.env!r}", file=sys.stderr)
         return 2
-    hp = HYPERPARAMS.get(args.env, GENERIC)
-    overrides = {"physics": args.physics} if args.physics else {}
+    overrides = dict((entries or {}).get(args.env, {}))
+    if args.physics:
+        overrides["physics"] = args.physics
+    try:
+        hp = hyperparams(overrides)
+    except ValueError as e:
+        print(f"error: {args.env}: {e}", file=sys.stderr)
+        return 2
     timesteps = args.timesteps if args.timesteps is not None else hp["timesteps"]
     if timesteps <= 0 or args.num_env_runners < 0:
         print("error: --timesteps must be > 0 and --num-env-runners >= 0", file=sys.stderr)
