@@ -165,7 +165,25 @@ class LowerPelvis(_Option):
     duration: float = 0.0
 
 
+@dataclass(frozen=True)
+class Recover(_Option):
+    """Back to standing on the feet with the hands free, from a lean on the hands:
+    the CoM task ``com`` (priority ``priority``) moves the CoM to ``com`` along a
+    minimum-jerk path of ``duration`` s, pushing the body off its supports, and the
+    frame ``upright`` (if given) is held upright one level below. When the path has
+    ended and the CoM has reached its target (within 3 cm) or stopped (slower than
+    3 cm/s: the hands hold it back), the contacts ``release`` are released. Converges
+    when they are gone and the CoM is at its target; its two tasks then stay, as the
+    standing stack's (named ``com`` and after ``upright``)."""
+
+    kind: ClassVar[str] = "recover"
+    com: Vector
+    duration: float = 0.8
+    upright: Optional[str] = None
+    release: Sequence[str] = ()
+
+
 __all__ = [
     "ComTask", "Contact", "GazeTask", "LookAt", "LowerPelvis", "MoveCom", "PoseTask", "Posture", "PostureTask", "Reach",
-    "Release",
+    "Recover", "Release",
 ]

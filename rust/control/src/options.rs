@@ -16,6 +16,10 @@
 //! * `MoveCom`, `Posture`, `LookAt`, `LowerPelvis`: add a CoM, posture, gaze
 //!   (50) or pelvis task (vertical position and upright orientation) and report
 //!   convergence.
+//! * `Recover`: back to standing on the feet with the hands free, from a lean on
+//!   the hands: the standing stack's CoM and upright tasks come back (the CoM along
+//!   a minimum-jerk path to its target), pushing the body off the supports; when the
+//!   CoM has come back as far as the hands let it, the hands' contacts are released.
 //!
 //! Events: `Touch` (reach made contact), `Converged`, `TimedOut` (the option's
 //! deadline passed), `Infeasible` (the controller reported an infeasible
@@ -52,7 +56,25 @@ pub enum OptionKind {
     /// frame's height at the last tick to `height` over `duration` seconds (with its
     /// velocity and acceleration fed forward in (48)); `0` sets the target at once.
     LowerPelvis { frame: String, height: f64, duration: f64 },
+    /// Return to standing on the feet: the CoM task `com` (the standing stack's name)
+    /// moves the CoM to `com` along a minimum-jerk path of `duration` s, and the task
+    /// named after the frame `upright` (if given) holds that frame upright, one level
+    /// below. Once the path has ended and the CoM is within [`RECOVER_RELEASE_DISTANCE`]
+    /// of its target or slower than [`RECOVER_STALL_SPEED`] (the hands hold it back),
+    /// the contacts `release` are released, each by a `Release` option. Converges when
+    /// they are gone and the CoM is at its target; the two tasks then stay in the
+    /// stack, as the standing stack's.
+    Recover { com: Vector3<f64>, duration: f64, upright: Option<String>, release: Vec<String> },
 }
+
+/// `Recover`: the CoM distance to its target under which the hands are released (m).
+pub const RECOVER_RELEASE_DISTANCE: f64 = 0.03;
+/// `Recover`: the CoM speed under which the CoM has come back as far as the hands let
+/// it, and they are released (m/s).
+pub const RECOVER_STALL_SPEED: f64 = 0.03;
+/// Gains of `Recover`'s CoM and upright tasks (critically damped).
+const RECOVER_COM_KP: f64 = 50.0;
+const RECOVER_UPRIGHT_KP: f64 = 50.0;
 
 /// How an option ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,8 +111,11 @@ pub struct Behaviour {
     /// The straight minimum-jerk move of the task's target `(t0, from, to, duration)`:
     /// a reach's final move along the normal, or a timed lowering of the pelvis.
     path: Option<Path>,
-    /// Release only, once converged: the task holding the released frame.
+    /// Release only, once converged: the task holding the released frame. Recover:
+    /// its upright task.
     pub hold: Option<String>,
+    /// Recover only: the time and CoM error at the last update (for the CoM speed).
+    last_com: Option<(f64, Vector3<f64>)>,
 }
 
 /// A straight move `(t0, from, to, duration)` (see [`min_jerk`]).
@@ -252,6 +277,50 @@ impl OptionRunner {
                 gain: Gain::Constant { kp: 30.0, kd: None },
                 kind: TaskKind::Gaze { frame: frame(f)?, point: *point, image_target: Vector2::zeros() },
             }),
+            OptionKind::Recover { com: target, duration, upright, release } => {
+                finite("recover com", target.as_slice())?;
+                if !(duration.is_finite() && *duration > 0.0) {
+                    return Err(ControlError::InvalidValue { name: "duration".into(), reason: "must be finite and > 0".into() });
+                }
+                for c in release {
+                    if !ctrl.has_contact(c) {
+                        return Err(ControlError::InvalidValue { name: "release".into(), reason: format!("no contact '{c}' in the stack") });
+                    }
+                }
+                let upright_task = match upright {
+                    Some(f) => {
+                        let id = frame(f)?;
+                        let placement = frame_placement(&ctrl.model, ctrl.data(), id);
+                        Some(Task {
+                            name: f.clone(),
+                            priority: priority + 5,
+                            weight: 1.0,
+                            gain: Gain::Constant { kp: RECOVER_UPRIGHT_KP, kd: None },
+                            kind: TaskKind::Pose {
+                                frame: id,
+                                mask: [false, false, false, true, true, true],
+                                target: Se3::new(Matrix3::identity(), placement.trans),
+                                velocity: Vector6::zeros(),
+                                acceleration: Vector6::zeros(),
+                            },
+                        })
+                    }
+                    None => None,
+                };
+                // The standing stack's tasks of these names (still there if the lean
+                // did not remove them) give way to the option's.
+                for n in std::iter::once("com").chain(upright.as_deref()) {
+                    if ctrl.tasks().iter().any(|t| t.name == n) {
+                        ctrl.remove_task(n)?;
+                    }
+                }
+                if let Some(t) = upright_task {
+                    ctrl.add_task(t)?;
+                }
+                let start = ctrl.data().com;
+                path = Some((ctrl.time(), start, *target, *duration));
+                Some(Task::com("com", priority, RECOVER_COM_KP, start))
+            }
             OptionKind::LowerPelvis { frame: f, height, duration } => {
                 finite("height", &[*height])?;
                 if !(duration.is_finite() && *duration >= 0.0) {
@@ -277,13 +346,18 @@ impl OptionRunner {
         };
         let task_name = match task {
             Some(t) => {
+                let n = t.name.clone();
                 ctrl.add_task(t)?;
-                Some(name)
+                Some(n)
             }
             None => None,
         };
-        let phase = if matches!(kind, OptionKind::Reach { .. }) { OptionPhase::Approach } else { OptionPhase::Holding };
-        self.behaviours.push(Behaviour { id, kind, phase, started: ctrl.time(), timeout, priority, task: task_name, infeasible_run: 0, path, hold: None });
+        let hold = match &kind {
+            OptionKind::Recover { upright, .. } => upright.clone(),
+            _ => None,
+        };
+        let phase = if matches!(kind, OptionKind::Reach { .. } | OptionKind::Recover { .. }) { OptionPhase::Approach } else { OptionPhase::Holding };
+        self.behaviours.push(Behaviour { id, kind, phase, started: ctrl.time(), timeout, priority, task: task_name, infeasible_run: 0, path, hold, last_com: None });
         Ok(id)
     }
 
@@ -338,6 +412,15 @@ impl OptionRunner {
 
     fn finish(&mut self, ctrl: &mut Controller, id: usize, event: OptionEvent) {
         if let Some(b) = self.behaviours.iter_mut().find(|b| b.id == id) {
+            if matches!((&b.kind, event), (OptionKind::Recover { .. }, OptionEvent::Converged)) {
+                // A completed recover leaves the standing tasks it restored.
+                b.task = None;
+                b.hold = None;
+            } else if matches!(b.kind, OptionKind::Recover { .. }) {
+                if let Some(t) = b.hold.take() {
+                    let _ = ctrl.remove_task(&t);
+                }
+            }
             let keep = matches!((&b.kind, event), (OptionKind::Release { .. }, OptionEvent::Converged));
             if let Some(t) = b.task.take() {
                 if keep {
@@ -383,6 +466,7 @@ impl OptionRunner {
         let t = ctrl.output().time;
         let model = ctrl.model.clone();
         let mut finished = Vec::new();
+        let mut releases = Vec::new();
         for b in &mut self.behaviours {
             if matches!(b.phase, OptionPhase::Done(_)) {
                 continue;
@@ -418,6 +502,28 @@ impl OptionRunner {
                         finished.push((b.id, OptionEvent::Converged));
                     }
                 }
+                (OptionKind::Recover { com: target, release, .. }, phase) => {
+                    let error = ctrl.data().com - target;
+                    let speed = match b.last_com {
+                        Some((t0, e0)) if t > t0 => (error - e0).norm() / (t - t0),
+                        _ => f64::INFINITY,
+                    };
+                    b.last_com = Some((t, error));
+                    let path_done = b.path.is_none_or(|(t0, _, _, d)| t >= t0 + d);
+                    match phase {
+                        OptionPhase::Approach if path_done && (error.norm() < RECOVER_RELEASE_DISTANCE || speed < RECOVER_STALL_SPEED) => {
+                            b.phase = OptionPhase::Normal;
+                            releases.extend(release.iter().filter(|c| ctrl.has_contact(c)).cloned());
+                        }
+                        OptionPhase::Normal => {
+                            let free = release.iter().all(|c| !ctrl.has_contact(c));
+                            if free && error.norm() < p.position_tolerance && speed < p.velocity_tolerance {
+                                finished.push((b.id, OptionEvent::Converged));
+                            }
+                        }
+                        _ => {}
+                    }
+                }
                 (_, _) => {
                     if let Some(task) = task {
                         let e = task.error(&model, ctrl.data(), q);
@@ -438,10 +544,14 @@ impl OptionRunner {
         for (id, ev) in finished {
             self.finish(ctrl, id, ev);
         }
+        for contact in releases {
+            // The contact exists (checked above): the release cannot fail.
+            let _ = self.start(ctrl, OptionKind::Release { contact }, 20, 1.0);
+        }
     }
 
     /// Moves the targets of the running options' tasks that follow a path (a reach's
-    /// move along the normal, a timed lowering) to the path's point at time `t`, with
+    /// move along the normal, a timed lowering, a recover's CoM) to the path's point at time `t`, with
     /// its velocity and acceleration as the reference of (48).
     fn follow_paths(&self, ctrl: &mut Controller, t: f64) {
         for b in &self.behaviours {
@@ -450,10 +560,12 @@ impl OptionRunner {
                 continue;
             }
             let (pos, vel, acc) = min_jerk(path, t);
+            let com = matches!(b.kind, OptionKind::Recover { .. });
+            let (vel6, acc6) = ([vel.x, vel.y, vel.z, 0.0, 0.0, 0.0], [acc.x, acc.y, acc.z, 0.0, 0.0, 0.0]);
             let reference = TaskReference {
                 target: Some(pos.as_slice()),
-                velocity: Some(&[vel.x, vel.y, vel.z, 0.0, 0.0, 0.0]),
-                acceleration: Some(&[acc.x, acc.y, acc.z, 0.0, 0.0, 0.0]),
+                velocity: Some(if com { &vel6[..3] } else { &vel6[..] }),
+                acceleration: Some(if com { &acc6[..3] } else { &acc6[..] }),
                 ..TaskReference::default()
             };
             // A path's values are finite and sized for its pose task: this cannot fail.

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{humanoid, integrate_step, standing_configuration, standing_controller};
-use contactgym_control::{ContactSpec, ControlStatus, OptionEvent, OptionKind, Supervisor};
+use contactgym_control::{ContactSpec, ControlStatus, OptionEvent, OptionKind, OptionPhase, Supervisor};
 use contactgym_dynamics::kinematics::{forward_kinematics, frame_placement};
 use contactgym_dynamics::spatial::Se3;
 use contactgym_dynamics::{com, Data};
@@ -170,5 +170,101 @@ fn options_reject_bad_input() {
     assert!(ctrl.signal_touch("nope").is_err());
     // Still usable.
     let v = DVector::zeros(model.nv);
+    assert_eq!(ctrl.tick(q.as_slice(), v.as_slice()).unwrap().status, Some(ControlStatus::Ok));
+}
+
+/// `Recover` from a stance with the right hand on a wall and the standing CoM task
+/// removed (as WallReach's reach does): the CoM follows its minimum-jerk path back
+/// while the hand is still in contact, then the hand is released, and the option
+/// converges leaving the standing tasks `com` and `chest` in the stack.
+#[test]
+fn recover_moves_the_com_back_then_releases_the_hands() {
+    let model = humanoid();
+    let mut q = standing_configuration(&model);
+    let mut v = DVector::zeros(model.nv);
+    let mut ctrl = Supervisor::new(standing_controller(&model, &q));
+    let dt = ctrl.controller.params.dt;
+    let mut data = Data::new(&model);
+    let pad = model.frame_id("r_gripper_pad").unwrap();
+    let wall_x = 0.5;
+    let spec = ContactSpec::rectangle("r_hand", pad, Se3::identity(), 0.05, 0.05, 0.8);
+    let reach = OptionKind::Reach { frame: "r_gripper_pad".into(), target: wall_target(-0.25, 1.0, wall_x), approach: 0.1, contact: spec };
+    ctrl.start_option(reach, 20, 4.0).unwrap();
+    for _ in 0..6000 {
+        let out = ctrl.tick(q.as_slice(), v.as_slice()).unwrap().clone();
+        integrate_step(&model, &mut q, &mut v, &out.ddq, dt);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        if frame_placement(&model, &data, pad).trans.x >= wall_x {
+            ctrl.signal_touch("r_gripper_pad").unwrap();
+            break;
+        }
+    }
+    assert!(ctrl.controller.has_contact("r_hand"), "the hand reached the wall");
+    ctrl.controller.remove_task("com").unwrap();
+    for _ in 0..200 {
+        let out = ctrl.tick(q.as_slice(), v.as_slice()).unwrap().clone();
+        integrate_step(&model, &mut q, &mut v, &out.ddq, dt);
+    }
+    ctrl.drain_option_events();
+
+    let c0 = com::com(&model, &mut data, q.as_slice()).unwrap();
+    let target = c0 + Vector3::new(-0.04, 0.01, 0.0);
+    let duration = 0.5;
+    let kind = OptionKind::Recover { com: target, duration, upright: Some("chest".into()), release: vec!["r_hand".into()] };
+    let rec = ctrl.start_option(kind, 10, 5.0).unwrap();
+    assert_eq!(ctrl.option(rec).unwrap().phase, OptionPhase::Approach);
+    let (mut worst, mut released_at, mut events) = (0.0f64, None, Vec::new());
+    for tick in 1..=5000 {
+        let out = ctrl.tick(q.as_slice(), v.as_slice()).unwrap().clone();
+        assert_eq!(out.status, Some(ControlStatus::Ok), "tick {tick}");
+        integrate_step(&model, &mut q, &mut v, &out.ddq, dt);
+        events.extend(ctrl.drain_option_events());
+        let t = tick as f64 * dt;
+        if t <= duration {
+            let tau = t / duration;
+            let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+            let c = com::com(&model, &mut data, q.as_slice()).unwrap();
+            worst = worst.max((c - (c0 + (target - c0) * s)).norm());
+            assert!(ctrl.controller.has_contact("r_hand"), "released during the CoM's path (tick {tick})");
+        }
+        if released_at.is_none() && ctrl.option(rec).unwrap().phase == OptionPhase::Normal {
+            released_at = Some(t);
+        }
+        if events.contains(&(rec, OptionEvent::Converged)) {
+            break;
+        }
+    }
+    // The CoM tracks its path (velocity and acceleration fed forward) within 2 mm.
+    assert!(worst < 2e-3, "largest CoM path error {worst}");
+    let released_at = released_at.expect("the hand was released");
+    assert!(released_at >= duration - 1e-9, "released at {released_at} s, before the path's end");
+    assert!(events.contains(&(rec, OptionEvent::Converged)), "{events:?}");
+    assert!(!ctrl.controller.has_contact("r_hand"));
+    let names: Vec<_> = ctrl.controller.tasks().iter().map(|t| t.name.clone()).collect();
+    assert!(names.contains(&"com".to_string()) && names.contains(&"chest".to_string()), "{names:?}");
+    let c = com::com(&model, &mut data, q.as_slice()).unwrap();
+    assert!((c - target).norm() < 0.01, "CoM {c} vs target {target}");
+}
+
+#[test]
+fn recover_rejects_bad_input() {
+    let model = humanoid();
+    let q = standing_configuration(&model);
+    let v = DVector::zeros(model.nv);
+    let mut ctrl = Supervisor::new(standing_controller(&model, &q));
+    ctrl.tick(q.as_slice(), v.as_slice()).unwrap();
+    let c = Vector3::new(0.0, 0.0, 0.8);
+    let recover = |com, duration, upright: Option<&str>, release: &[&str]| OptionKind::Recover {
+        com,
+        duration,
+        upright: upright.map(str::to_string),
+        release: release.iter().map(|s| s.to_string()).collect(),
+    };
+    assert!(ctrl.start_option(recover(Vector3::new(f64::NAN, 0.0, 0.8), 0.5, None, &[]), 10, 1.0).is_err());
+    assert!(ctrl.start_option(recover(c, 0.0, None, &[]), 10, 1.0).is_err());
+    assert!(ctrl.start_option(recover(c, 0.5, None, &["r_hand"]), 10, 1.0).is_err(), "no r_hand contact");
+    assert!(ctrl.start_option(recover(c, 0.5, Some("nope"), &[]), 10, 1.0).is_err());
+    // Nothing was changed by the rejected starts.
+    assert!(ctrl.controller.tasks().iter().any(|t| t.name == "com"));
     assert_eq!(ctrl.tick(q.as_slice(), v.as_slice()).unwrap().status, Some(ControlStatus::Ok));
 }

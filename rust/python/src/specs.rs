@@ -154,9 +154,15 @@ pub(crate) fn option(model: &Model, spec: &Bound<'_, PyAny>) -> PyResult<(Option
         "posture" => OptionKind::Posture { target: DVector::from_vec(vector(&required(spec, "target")?, "target")?) },
         "look_at" => OptionKind::LookAt { frame: field(spec, "frame")?, point: vector3(&required(spec, "point")?, "point")? },
         "lower_pelvis" => OptionKind::LowerPelvis { frame: field(spec, "frame")?, height: field(spec, "height")?, duration: field(spec, "duration")? },
+        "recover" => OptionKind::Recover {
+            com: vector3(&required(spec, "com")?, "com")?,
+            duration: field(spec, "duration")?,
+            upright: field(spec, "upright")?,
+            release: field(spec, "release")?,
+        },
         other => {
             return Err(PyValueError::new_err(format!(
-                "option kind '{other}' is not one of reach, release, move_com, posture, look_at, lower_pelvis"
+                "option kind '{other}' is not one of reach, release, move_com, posture, look_at, lower_pelvis, recover"
             )))
         }
     };
