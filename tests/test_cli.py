@@ -74,7 +74,7 @@ def test_bench_json_schema_and_positive_numbers():
             assert r["size"]["n"] > 0 and r["size"]["levels"] > 0, r
     assert {(r["model"], r["size"]["policy"]) for r in results if r["name"] == "env.step"} == {
         ("contactgym/WallReach-v0", "capture_point"), ("contactgym/WallReach-v0", "reach_immediately"),
-        ("contactgym/Swing-v0", "wait"), ("contactgym/Armchair-v0", "wait")}
+        ("contactgym/Swing-v0", "wait"), ("contactgym/Armchair-v0", "wait"), ("contactgym/Brace-v0", "capture_point")}
     (jac,) = [r for r in results if r["name"] == "dynamics.frame_jacobians"]
     assert jac["size"]["frames"] == len(model.frame_names)
 

@@ -1,5 +1,6 @@
-"""Scripted policies for ``contactgym/WallReach-v0``, the references a trained
-agent must beat:
+"""Scripted policies, the references a trained agent must beat.
+
+``contactgym/WallReach-v0`` (:data:`BASELINES`):
 
 * ``never_reach``: always waits;
 * ``reach_immediately``: reaches with both hands at the first decision;
@@ -7,8 +8,20 @@ agent must beat:
   linear inverted pendulum leaves the support polygon (observation entry 9, its
   signed distance to the polygon's edge, goes negative).
 
+``contactgym/Brace-v0`` (:data:`BRACE_BASELINES`), each reaching to the standing
+surface whose direction from the CoM is closest to the CoM velocity's (the
+direction of the fall), with both hands ahead and the near hand to the sides:
+
+* ``never_reach``: always waits;
+* ``brace_and_hold``: reaches when the capture point first leaves the support
+  polygon, and never lets go;
+* ``capture_point``: reaches whenever the capture point leaves the support
+  polygon with the hands free, and recovers after 0.5 s of calm (CoM speed below
+  5 cm/s) with the hands in contact.
+
 Each policy is a callable ``policy(obs, env) -> action`` (``env`` the
-unwrapped environment, for the action mask) with a ``reset()`` method.
+unwrapped environment, for the action mask) with a ``reset()`` method;
+:func:`for_env` gives an environment's set.
 """
 
 from __future__ import annotations
@@ -65,9 +78,110 @@ class CapturePoint:
 BASELINES = {p.name: p for p in (NeverReach, ReachImmediately, CapturePoint)}
 
 
-def make_baseline(name: str):
-    """A fresh instance of the baseline ``name``; ``ValueError`` if unknown."""
+# ---------------------------------------------------------------- Brace-v0
+#: Brace-v0's actions: reach surface s with hand(s) k is 1 + 3 s + k; recover is 15.
+BRACE_RECOVER = 15
+#: Observation entries of Brace-v0: the CoM velocity (x, y), the hands' phases, the surface slots.
+COM_VELOCITY, HAND_PHASES, SLOTS, SLOT_SIZE, N_SLOTS = slice(3, 5), slice(30, 32), 33, 6, 4
+
+
+def fall_surface(obs: np.ndarray, min_cos: float = 0.7, min_speed: float = 0.1) -> int | None:
+    """The standing surface slot whose direction from the CoM is closest to the
+    CoM velocity's (within ``acos(min_cos)``), or ``None`` (nothing in the fall's
+    direction, or the CoM slower than ``min_speed`` m/s)."""
+    v = np.asarray(obs[COM_VELOCITY], float)
+    speed = float(np.linalg.norm(v))
+    if speed < min_speed:
+        return None
+    best, best_cos = None, min_cos
+    for s in range(N_SLOTS):
+        k = SLOTS + SLOT_SIZE * s
+        if obs[k] > 0.5:
+            c = float(obs[k + 1:k + 3] @ v) / speed
+            if c > best_cos:
+                best, best_cos = s, c
+    return best
+
+
+#: The hands a baseline reaches a surface slot with (0 left, 1 right, 2 both): the near
+#: hand for a side wall (the far arm would cross the chest), both for the others.
+BRACE_HANDS = (2, 0, 1, 2)
+
+
+class _BraceReach:
+    """Reaches toward the fall when the capture point leaves the support."""
+
+    def _reach(self, obs: np.ndarray, env) -> int | None:
+        if obs[CP_MARGIN] >= 0.0:
+            return None
+        s = fall_surface(obs)
+        if s is None:
+            return None
+        a = 1 + 3 * s + BRACE_HANDS[s]
+        return a if env.action_masks()[a] else None
+
+
+class BraceNeverReach(NeverReach):
+    pass
+
+
+class BraceAndHold(_BraceReach):
+    name = "brace_and_hold"
+
+    def reset(self) -> None:
+        self._done = False
+
+    def __call__(self, obs: np.ndarray, env) -> int:
+        if not self._done:
+            a = self._reach(obs, env)
+            if a is not None:
+                self._done = True
+                return a
+        return WAIT
+
+
+class BraceCapturePoint(_BraceReach):
+    """Reaches toward the fall when the capture point leaves the support with the
+    hands free; recovers after ``calm`` s with the CoM slower than ``calm_speed``
+    and a hand in contact."""
+
+    name = "capture_point"
+
+    def __init__(self, calm: float = 0.5, calm_speed: float = 0.05, decision_dt: float = 0.1):
+        self.calm_steps = int(round(calm / decision_dt))
+        self.calm_speed = calm_speed
+
+    def reset(self) -> None:
+        self._calm = 0
+
+    def __call__(self, obs: np.ndarray, env) -> int:
+        mask = env.action_masks()
+        in_contact = bool(np.any(np.asarray(obs[HAND_PHASES]) > 0.99))
+        if in_contact and np.linalg.norm(obs[3:6]) < self.calm_speed:
+            self._calm += 1
+        else:
+            self._calm = 0
+        if self._calm >= self.calm_steps and mask[BRACE_RECOVER]:
+            self._calm = 0
+            return BRACE_RECOVER
+        a = self._reach(obs, env)
+        return WAIT if a is None else a
+
+
+BRACE_BASELINES = {p.name: p for p in (BraceNeverReach, BraceAndHold, BraceCapturePoint)}
+#: The scripted policies of each environment id (others have none).
+ENV_BASELINES = {"contactgym/WallReach-v0": BASELINES, "contactgym/Brace-v0": BRACE_BASELINES}
+
+
+def for_env(env_id: str) -> dict:
+    """The baselines of ``env_id``: name -> class (empty for an environment without any)."""
+    return ENV_BASELINES.get(env_id, {})
+
+
+def make_baseline(name: str, env_id: str = "contactgym/WallReach-v0"):
+    """A fresh instance of ``env_id``'s baseline ``name``; ``ValueError`` if unknown."""
+    table = for_env(env_id)
     try:
-        return BASELINES[name]()
+        return table[name]()
     except KeyError:
-        raise ValueError(f"unknown baseline {name!r}; expected one of {sorted(BASELINES)}") from None
+        raise ValueError(f"unknown baseline {name!r} for {env_id}; expected one of {sorted(table)}") from None

@@ -12,7 +12,8 @@
   names the policy). WallReach is played twice by the baselines of
   :mod:`contactgym.baselines`: capture point (late reaches: falls and many
   active-set changes per tick, the controller's worst case) and
-  reach-immediately (the catch the trained agent makes); Swing and Armchair by
+  reach-immediately (the catch the trained agent makes); Brace by its
+  capture-point baseline (reaches, leans and recoveries); Swing and Armchair by
   "wait" (never-reach: action 0 waits in every environment);
 * ``controller.episode_ticks`` (suite ``ticks``): every controller tick of ``episodes``
   WallReach episodes on the held-out seeds, played by the capture-point policy
@@ -28,7 +29,7 @@ import numpy as np
 
 from contactgym import _core, paths
 from contactgym.robot import humanoid_model, humanoid_profile
-from contactgym.baselines import CapturePoint, NeverReach, ReachImmediately
+from contactgym.baselines import BraceCapturePoint, CapturePoint, NeverReach, ReachImmediately
 from contactgym.envs.base import PHYSICS_DT
 
 #: The engines benchmarked side by side.
@@ -80,6 +81,8 @@ def bench_envs(seconds: float) -> list[dict]:
     for env_id in ENV_IDS:
         if env_id.endswith("WallReach-v0"):
             runs += [(env_id, "capture_point", CapturePoint()), (env_id, "reach_immediately", ReachImmediately())]
+        elif env_id.endswith("Brace-v0"):
+            runs.append((env_id, "capture_point", BraceCapturePoint()))
         else:
             runs.append((env_id, "wait", NeverReach()))
     for (env_id, policy_name, policy), engine in ((run, engine) for run in runs for engine in ENGINES):

@@ -149,7 +149,7 @@ def _play_one(job: tuple[str, int, str]) -> dict:
     agent, seed, physics = job
     policies = _W["policies"]
     if agent not in policies:
-        policies[agent] = load_policy(Path(_W["model"]), _W["algo"]) if agent == "__model__" else baselines.make_baseline(agent)
+        policies[agent] = load_policy(Path(_W["model"]), _W["algo"]) if agent == "__model__" else baselines.make_baseline(agent, _W["env_id"])
     return play(_env(physics), policies[agent], seed)
 
 
@@ -313,10 +313,11 @@ def main(argv=None) -> int:
             print(f"error: {e}", file=sys.stderr)
             return 2
         settings = distributed.RaySettings(address=a.ray, actors=a.actors)
-    names = list(baselines.BASELINES) if a.baselines == "all" else [] if a.baselines == "none" else a.baselines.split(",")
+    known = baselines.for_env(a.env)
+    names = list(known) if a.baselines == "all" else [] if a.baselines == "none" else a.baselines.split(",")
     for n in names:
-        if n not in baselines.BASELINES:
-            print(f"error: unknown baseline {n!r}; expected one of {', '.join(baselines.BASELINES)}", file=sys.stderr)
+        if n not in known:
+            print(f"error: unknown baseline {n!r} for {a.env}; expected one of {', '.join(known) or 'none'}", file=sys.stderr)
             return 2
     from contactgym.envs.base import PHYSICS_DT
 

@@ -8,7 +8,8 @@ A value written as a range ``{ min = .., max = .. }`` is drawn each episode.
 The environments name the ranges they draw by dotted keys (``"wall[0].distance"``,
 ``"episode.push_force"``), draw them from their own seeded generator, and pass the
 draws to :meth:`SceneFile.instantiate`, which returns the scene with every range
-fixed, as TOML text for ``Episode.reset(scene=...)``.
+fixed, as TOML text for ``Episode.reset(scene=...)``; it can leave out entries of
+the arrays (``omit=["wall[1]"]``), for scenes whose objects are drawn too.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import math
 import re
 import tomllib
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 from contactgym import paths
 
@@ -81,14 +82,19 @@ class SceneFile:
         except (KeyError, IndexError, TypeError):
             raise ValueError(f"{self.source} has no {key!r}") from None
 
-    def instantiate(self, values: Mapping[str, float]) -> str:
+    def instantiate(self, values: Mapping[str, float], omit: Iterable[str] = ()) -> str:
         """The scene with each range at ``values[key]`` (every range must be given, within
-        its bounds), without its ``[episode]`` table, as TOML text."""
+        its bounds), without its ``[episode]`` table and without the array entries
+        ``omit`` (``"wall[1]"``: their ranges need no value), as TOML text."""
         ranges = self.ranges()
+        omit = set(omit)
+        entries = {f"{top}[{i}]" for top, v in self.data.items() if isinstance(v, list) for i in range(len(v))}
+        if omit - entries:
+            raise ValueError(f"{self.source}: cannot omit {sorted(omit - entries)} (array entries: {sorted(entries)})")
         unknown = sorted(set(values) - set(ranges))
         if unknown:
             raise ValueError(f"{self.source}: {unknown} are not ranges of the scene (ranges: {sorted(ranges)})")
-        missing = [k for k in ranges if k not in values and not k.startswith("episode.")]
+        missing = [k for k in ranges if k not in values and not k.startswith("episode.") and k.split(".")[0] not in omit]
         if missing:
             raise ValueError(f"{self.source}: no value for the ranges {missing}")
         for k, x in values.items():
@@ -101,6 +107,8 @@ class SceneFile:
                 continue
             if isinstance(value, list):
                 for i, table in enumerate(value):
+                    if f"{top}[{i}]" in omit:
+                        continue
                     lines.append(f"[[{top}]]")
                     lines += [f"{k} = {_toml_value(values[f'{top}[{i}].{k}'] if _is_range(v) else v)}" for k, v in table.items()]
             elif isinstance(value, dict):

@@ -27,12 +27,13 @@ def add_parser(sub) -> None:
     demo.set_defaults(func=run)
 
 
-def _demo_policy(spec: str, algo: str | None):
-    if spec in baselines.BASELINES:
-        return baselines.make_baseline(spec)
+def _demo_policy(spec: str, algo: str | None, env_id: str):
+    known = baselines.for_env(env_id)
+    if spec in known:
+        return baselines.make_baseline(spec, env_id)
     p = Path(spec)
     if not p.exists():
-        raise CliError(f"--policy {spec!r} is neither a baseline ({', '.join(baselines.BASELINES)}) nor a model file or RLlib checkpoint")
+        raise CliError(f"--policy {spec!r} is neither a baseline of {env_id} ({', '.join(known) or 'none'}) nor a model file or RLlib checkpoint")
     return evaluation.load_policy(p, algo or evaluation.algo_of(p) or "ppo")
 
 
@@ -54,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
             options[k] = float(v)
         except ValueError:
             raise CliError(f"--reset-option {kv!r}: expected KEY=NUMBER") from None
-    policy = _demo_policy(args.policy, args.algo)
+    policy = _demo_policy(args.policy, args.algo, args.env)
     try:
         env = gym.make(args.env, render_mode="rgb_array", render_size=(w, h))
         obs, info = env.reset(seed=args.seed, options=options or None)

@@ -6,6 +6,8 @@ id                         class                            Saab et al., experim
 ``contactgym/WallReach-v0``  :class:`WallReachEnv`         C, reach the wall
 ``contactgym/Swing-v0``      :class:`SwingEnv`             A, swing with a hand contact
 ``contactgym/Armchair-v0``   :class:`ArmchairEnv`          B, sit in an armchair
+``contactgym/Brace-v0``      :class:`BraceEnv`             C, repeated: brace on walls and
+                                                           a table, then stand free again
 =========================  ===============================  =============================
 """
 
@@ -15,6 +17,7 @@ import gymnasium as gym
 
 from contactgym.envs.armchair import ArmchairEnv
 from contactgym.envs.base import ContactEnv
+from contactgym.envs.brace import BraceEnv
 from contactgym.envs.swing import SwingEnv
 from contactgym.envs.wall_reach import WallReachEnv
 
@@ -23,6 +26,7 @@ ENV_IDS = {
     "contactgym/WallReach-v0": ("contactgym.envs.wall_reach:WallReachEnv", 40),
     "contactgym/Swing-v0": ("contactgym.envs.swing:SwingEnv", 80),
     "contactgym/Armchair-v0": ("contactgym.envs.armchair:ArmchairEnv", 80),
+    "contactgym/Brace-v0": ("contactgym.envs.brace:BraceEnv", 150),
 }
 
 
@@ -35,4 +39,4 @@ def register_all() -> None:
 
 register_all()
 
-__all__ = ["ArmchairEnv", "ContactEnv", "ENV_IDS", "SwingEnv", "WallReachEnv", "register_all"]
+__all__ = ["ArmchairEnv", "BraceEnv", "ContactEnv", "ENV_IDS", "SwingEnv", "WallReachEnv", "register_all"]

@@ -9,12 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from contactgym.envs.geometry import rot_z
+from contactgym.envs.geometry import PAD_ON_TOP, rot_z
 from contactgym.envs.base import HANDS, ContactEnv
 from contactgym.specs import Contact, LookAt, LowerPelvis, PoseTask, PostureTask
 
-#: Pad orientation on a horizontal top (pad z down; pad x forward), before the chair's yaw.
-_PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 #: Height of the base (pelvis) frame above the seat when the thighs rest on it: the
 #: hip joints are 0.11 m below the base and the thighs are cylinders of radius 0.055 m,
 #: so on this robot the thighs, not the pelvis box (0.05 m below the base), touch the seat.
@@ -127,7 +125,7 @@ class ArmchairEnv(ContactEnv):
     def _armrest_target(self, hand: str) -> tuple[np.ndarray, np.ndarray]:
         y = 0.27 if hand == "left" else -0.27
         p = self._chair_point(np.array([self.grasp_x, y, self.armrest_top]))
-        return p, rot_z(self.params["chair_yaw"]) @ _PAD_ON_TOP
+        return p, rot_z(self.params["chair_yaw"]) @ PAD_ON_TOP
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

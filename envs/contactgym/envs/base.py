@@ -230,7 +230,8 @@ class ContactEnv(gym.Env):
         """Resets the closed loop on the scene file with the episode's draws
         (``self.params``) and lets it settle ``settle`` s."""
         ep = self._episode
-        ep.reset(scene=self.scene.instantiate({key: self.params[name] for name, key in self.SCENE_PARAMS.items()}))
+        values = {key: self.params[name] for name, key in self.SCENE_PARAMS.items()}
+        ep.reset(scene=self.scene.instantiate(values, omit=self._omitted()))
         if settle > 0:
             out = ep.step(int(round(settle / ep.control_dt)))
             if out["status"] != "running":
@@ -243,6 +244,11 @@ class ContactEnv(gym.Env):
         self._hands = {h: {"option": None, "target": None, "contact": False, "touches": 0} for h in HANDS}
         self._needs_reset = False
         self._last = {}
+
+    def _omitted(self) -> tuple[str, ...]:
+        """The scene file's array entries (``"wall[1]"``) left out of this episode's
+        scene (subclasses whose objects are drawn; none by default)."""
+        return ()
 
     def _reach(
         self, hand: str, target, rotation, approach: float = 0.1, timeout: float = 3.0, priority: int = 20, mu: float = 0.7

@@ -11,6 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 GRAVITY = 9.81
+#: Hand pad orientations (columns: the pad's x, y, z in world axes; the pad's z points
+#: out of the pad, into the surface). On a wall facing -x: pad x up; rotate by the
+#: wall's yaw for another wall.
+PAD_ON_WALL = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
+#: On a horizontal top: pad z down, pad x forward.
+PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:

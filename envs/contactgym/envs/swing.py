@@ -10,10 +10,9 @@ import math
 import numpy as np
 
 from contactgym.envs.base import ContactEnv
+from contactgym.envs.geometry import PAD_ON_TOP
 from contactgym.specs import Contact, PostureTask, PoseTask
 
-#: Pad orientation on a horizontal top (pad z down, into the table; pad x forward).
-_PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 
 
 class SwingEnv(ContactEnv):
@@ -174,7 +173,7 @@ class SwingEnv(ContactEnv):
         if not self.action_masks()[a]:
             a = 0  # masked: no change
         if a == 1:
-            self._reach("right", self._table_point(), _PAD_ON_TOP, mu=self.hand_mu)
+            self._reach("right", self._table_point(), PAD_ON_TOP, mu=self.hand_mu)
         elif a == 2:
             self._release("right")
         self._errors = []

@@ -8,11 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from contactgym.envs.geometry import rot_z
+from contactgym.envs.geometry import PAD_ON_WALL, rot_z
 from contactgym.envs.base import HANDS, ContactEnv
 
-#: Pad orientation on a wall facing -x (pad z into the wall, pad x up), before the wall's yaw.
-_PAD_ON_WALL = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
 
 
 class WallReachEnv(ContactEnv):
@@ -107,7 +105,7 @@ class WallReachEnv(ContactEnv):
         r = rot_z(self.params["wall_yaw"])
         y = 0.25 if hand == "left" else -0.25
         p = r @ np.array([self.params["wall_distance"], y, 0.0]) + np.array([0.0, 0.0, self.hand_height])
-        return p, r @ _PAD_ON_WALL
+        return p, r @ PAD_ON_WALL
 
     # ------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):

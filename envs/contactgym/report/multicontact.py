@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from contactgym.envs.geometry import PAD_ON_TOP
 from contactgym.report._common import _plt
 from contactgym.robot import HANDS, humanoid_limbs
 from contactgym.specs import Contact, PoseTask, Reach
@@ -29,7 +30,6 @@ MC_SCENE = 'name = "multicontact"\n[floor]\nfriction = 0.8\n' + "".join(
 )
 MC_CHEST_PRIORITY = 25  # the chest-upright task's priority once the hands are raised (below theirs, 20)
 #: Pad orientation on a horizontal top (pad z down, into the top; pad x forward).
-MC_PAD_ON_TOP = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 
 
 def _smooth(s: float) -> float:
@@ -139,7 +139,7 @@ class _MultiContact:
                 lifted = f"{side} hand swing" in ctrl.task_names
                 ctrl.remove_task(f"{side} hand swing" if lifted else f"{side}_raise")
                 ctrl.start_option(Reach(
-                    limbs.hand_frames[side], self._hand_point(side), rotation=MC_PAD_ON_TOP,
+                    limbs.hand_frames[side], self._hand_point(side), rotation=PAD_ON_TOP,
                     approach=MC_LIFT if lifted else MC_APPROACH, priority=20, timeout=3.0, contact=limbs.hand_contacts[side],
                     size=limbs.hand_size[side], mu=0.7,
                 ))

@@ -1,0 +1,331 @@
+"""``contactgym/Brace-v0``: pushed again and again from varying directions, the
+humanoid may brace itself on the walls and the table around it with its hands,
+and should let go and stand free again once it is stable. The agent decides when,
+where and with which hand to make and break contacts; the controller's options
+execute the decisions (``reach``, ``release``, and ``recover``: the CoM pushed back
+over the feet, then the hands released).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from contactgym.envs.base import HANDS, ContactEnv
+from contactgym.envs.geometry import PAD_ON_TOP, PAD_ON_WALL, rot_z
+from contactgym.envs.wall_reach import WallReachEnv
+from contactgym.specs import Recover
+
+#: The four surface slots and their entries in ``models/scenes/brace.toml``.
+SURFACES = ("wall_ahead", "wall_left", "wall_right", "table")
+_ENTRIES = ("wall[0]", "wall[1]", "wall[2]", "table[0]")
+#: Observation entries per surface slot, after the 33 of :class:`ContactEnv`.
+SLOT_SIZE = 6
+#: Reach sides: the hands an action moves.
+_SIDES = {"left": ("left",), "right": ("right",), "both": ("left", "right")}
+
+
+def _actions() -> tuple[str, ...]:
+    reaches = tuple(f"reach_{side}_{s}" for s in SURFACES for side in _SIDES)
+    return ("wait",) + reaches + ("release_left", "release_right", "recover")
+
+
+class BraceEnv(ContactEnv):
+    """Stand through 3-5 pushes, bracing on the surfaces around when a push is too
+    strong for the feet, with the hands free whenever possible.
+
+    **Scene** (``models/scenes/brace.toml``, drawn each episode): of four surfaces
+    (a wall ahead 0.8-1.3 m away, walls to the left and right 0.6-1.1 m away, each
+    turned by up to 10 degrees, and a table whose top is at hip height, 0.75-0.85 m,
+    0.4-0.5 m ahead), ``surfaces`` (2-4) stand, chosen at random. Pushes at the chest:
+    ``pushes`` (3-5) of them, the first at ``first_push`` (0.5-1.5 s), the next ones
+    2-3.2 s apart, each in its own direction (-110 to 110 degrees from the robot's
+    forward axis: nothing stands behind it), impulse (15-60 N s) and duration
+    (0.15-0.3 s). In WallReach a forward push of 40 N s topples the robot unless a
+    hand catches it; sideways the feet absorb more. Onsets fall on the decision
+    grid, so a push starts with the step it is due in (the agent sees it one
+    decision later).
+
+    **Status**: the scene's difficulty is not calibrated yet. On a first handful of
+    seeds the baselines fall in most episodes, the capture-point rule included, so
+    the ranges (and the table's place) are still to be tuned until the feet absorb
+    some pushes, a timely brace survives the others, and the sequence of decisions
+    decides the outcome.
+
+    **Actions** (``Discrete(16)``); invalid ones are masked by :meth:`action_masks`
+    (and are a wait):
+
+    =======  =====================================  ===================================
+    id       action                                 valid when
+    =======  =====================================  ===================================
+    0        wait                                   always
+    1-12     reach surface ``s`` (0 wall ahead,     the surface stands, the hand(s)
+             1 left wall, 2 right wall, 3 table)    idle; id ``1 + 3 s + k``
+             with the left (k = 0), right (1) or
+             both (2) hands
+    13, 14   release the left, the right hand       that hand reaches or holds
+    15       recover                                leaning (no CoM task), no recover
+                                                    running
+    =======  =====================================  ===================================
+
+    A reach goes to the point of the surface in front of the chest, shifted by
+    0.25 m to the hand's side (a wall: at 1.15 m height, through a point 5 cm off it;
+    the table: 8 cm from its near edge), and makes the contact (5 x 5 cm, mu 0.7)
+    on the touch. It gives up balancing on the feet, as in WallReach: the CoM and
+    chest tasks are removed (and a running recover is cancelled). ``recover`` brings
+    them back (the ``Recover`` option): the CoM moves to the standing CoM above the
+    feet's centre along a 0.8 s minimum-jerk path, the chest upright, pushing the
+    body off the surfaces; when the CoM has come back as far as the hands let it, the
+    hands are released. Recovering too early (the CoM still beyond the feet) is a
+    fall; not recovering costs the hands' time in contact.
+
+    **Observation** (57 entries): the 33 of :class:`ContactEnv` (the hand targets
+    of entries 28-29 are those of the hands' last reaches), then per surface slot
+    ``s`` (entries ``33 + 6 s`` on): whether it stands (1 or 0), the horizontal unit
+    vector from the CoM to the surface's nearest point (world x, y), the CoM's
+    horizontal distance to it (m), and the distances of the left and right hand
+    (pads) to the points a reach of that hand would go to (m); zeros for a surface
+    that does not stand. The pushes are not observed.
+
+    **Reward**: ``-0.2`` per second and hand in contact, ``-0.5`` per contact made,
+    ``-10`` on a fall, ``+10`` at the end of the episode when the robot stands on its
+    feet with both hands free (success).
+
+    **Termination**: a fall (the pelvis below 0.25 m, a link other than the feet
+    and hands touching, the simulation ending or the controller infeasible for
+    0.5 s); the end of the episode (``time_limit``, 15 s = 150 steps at 10 Hz), where
+    ``success`` is decided.
+
+    **Reset options** fix the episode's parameters: ``surfaces``, ``pushes``,
+    ``first_push``, and the scene's ``wall_ahead_distance``, ``wall_ahead_yaw``,
+    ``wall_left_distance``, ``wall_left_yaw``, ``wall_right_distance``,
+    ``wall_right_yaw``, ``table_x``, ``table_y``, ``table_height``; the per-push
+    draws and the choice of surfaces come from the seed.
+
+    ``info``: ``success``, ``fall``, ``contacts_made``, ``hand_seconds``,
+    ``standing`` (the surfaces of the episode), ``pushes`` (onset s, angle deg,
+    force N, duration s), and the diagnostics of :meth:`ContactEnv._info`.
+    """
+
+    ACTIONS = _actions()
+    SCENE = "brace"
+    SCENE_PARAMS = {
+        "wall_ahead_distance": "wall[0].distance",
+        "wall_ahead_yaw": "wall[0].yaw",
+        "wall_left_distance": "wall[1].distance",
+        "wall_left_yaw": "wall[1].yaw",
+        "wall_right_distance": "wall[2].distance",
+        "wall_right_yaw": "wall[2].yaw",
+        "table_x": "table[0].x",
+        "table_y": "table[0].y",
+        "table_height": "table[0].height",
+        "surfaces": "episode.surfaces",
+        "pushes": "episode.pushes",
+        "first_push": "episode.first_push",
+    }
+    #: Per-push draws: name -> the range's key in the scene file.
+    PUSH_RANGES = {"gap": "episode.push_gap", "angle": "episode.push_angle", "impulse": "episode.push_impulse",
+                   "duration": "episode.push_duration"}
+    OBS_SIZE = 33 + SLOT_SIZE * len(SURFACES)
+    # A catch on a wall as in WallReach (see there): the reach's height, gain, approach,
+    # the tasks a reach removes, the armature, and the pelvis height of a fall.
+    hand_height = WallReachEnv.hand_height
+    reach_gain = WallReachEnv.reach_gain
+    approach = WallReachEnv.approach
+    released_tasks = WallReachEnv.released_tasks
+    armature = WallReachEnv.armature
+    min_pelvis_height = WallReachEnv.min_pelvis_height
+    #: Lateral offset of a hand's target from the point in front of the chest (m).
+    hand_offset = 0.25
+    #: Where a table reach touches: this far behind the top's near edge (m).
+    table_inset = 0.08
+    #: Duration of the recover's CoM path (s).
+    recover_duration = 0.8
+    hand_cost = 0.2
+    contact_cost = 0.5
+
+    def __init__(self, time_limit: float = 15.0, **kwargs):
+        super().__init__(time_limit=time_limit, **kwargs)
+        self._push_ranges = {k: self.scene.ranges()[key] for k, key in self.PUSH_RANGES.items()}
+        self.pushes: list[dict] = []
+        self.standing: tuple[str, ...] = ()
+
+    # ------------------------------------------------------------ scene
+    def _omitted(self) -> tuple[str, ...]:
+        return tuple(e for s, e in zip(SURFACES, _ENTRIES) if s not in self.standing)
+
+    def _draw_episode(self) -> None:
+        """The surfaces that stand and the pushes, from the episode's generator."""
+        rng = self.np_random
+        n = int(self.params["surfaces"])
+        self.standing = tuple(SURFACES[i] for i in sorted(rng.permutation(len(SURFACES))[:n]))
+        self.pushes = []
+        onset = self.params["first_push"]
+        for k in range(int(self.params["pushes"])):
+            draw = {name: float(rng.uniform(*r)) for name, r in self._push_ranges.items()}
+            if k > 0:
+                onset += draw["gap"]
+            t = round(onset * self.decision_hz) / self.decision_hz
+            if t + draw["duration"] < self.time_limit:
+                self.pushes.append({"onset": t, "angle": draw["angle"], "force": draw["impulse"] / draw["duration"],
+                                    "duration": draw["duration"]})
+
+    def _target(self, slot: int, hand: str, q=None) -> tuple[np.ndarray, np.ndarray]:
+        """The pad pose a reach of ``hand`` to surface ``slot`` goes to, from the
+        chest's position at ``q`` (default: now)."""
+        q = self._episode.q if q is None else q
+        _, chest = self.model.frame_placement(q, "chest")
+        side = 1.0 if hand == "left" else -1.0
+        name = SURFACES[slot]
+        if name == "table":
+            p = self.params
+            near = p["table_x"] - 0.15 + self.table_inset
+            y = np.clip(chest[1] + side * self.hand_offset, p["table_y"] - 0.55, p["table_y"] + 0.55)
+            return np.array([near, y, p["table_height"]]), PAD_ON_TOP
+        r = rot_z(self.params[f"{name}_yaw"])
+        inward, tangent = r[:, 0], r[:, 1]
+        depth = self.params[f"{name}_distance"] - float(chest[:2] @ inward[:2])
+        p = chest + depth * inward + side * self.hand_offset * tangent
+        p[2] = self.hand_height
+        return p, r @ PAD_ON_WALL
+
+    def _nearest(self, slot: int, com: np.ndarray) -> np.ndarray:
+        """The surface's nearest point to the CoM, horizontally (x, y)."""
+        name = SURFACES[slot]
+        if name == "table":
+            p = self.params
+            x = np.clip(com[0], p["table_x"] - 0.15, p["table_x"] + 0.15)
+            y = np.clip(com[1], p["table_y"] - 0.6, p["table_y"] + 0.6)
+            return np.array([x, y])
+        r = rot_z(self.params[f"{name}_yaw"])
+        inward = r[:2, 0]
+        depth = self.params[f"{name}_distance"] - float(com[:2] @ inward)
+        return com[:2] + depth * inward
+
+    # ------------------------------------------------------------ gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.params = self._draw_params(options)
+        self._draw_episode()
+        self._start(settle=0.3)
+        self._episode.controller.reach_gain = self.reach_gain
+        self._stand_com = np.asarray(self.model.com(self._episode.q), float)
+        self._next_push = 0
+        self._contacts_made = 0
+        self._hand_seconds = 0.0
+        self._recover_id = None
+        f = self._features()
+        return self._observe(f), self._info(f, success=False, fall=None, contacts_made=0, hand_seconds=0.0)
+
+    def _leaning(self) -> bool:
+        return "com" not in self._episode.controller.task_names
+
+    def _recovering(self) -> bool:
+        if self._recover_id is None:
+            return False
+        return self._episode.controller.option_status(self._recover_id) in ("approach", "normal")
+
+    def action_masks(self) -> np.ndarray:
+        idle = {h: not self._hand_busy(h) for h in HANDS}
+        mask = np.zeros(len(self.ACTIONS), dtype=bool)
+        mask[0] = True
+        for slot, name in enumerate(SURFACES):
+            if name in self.standing:
+                for k, hands in enumerate(_SIDES.values()):
+                    mask[1 + 3 * slot + k] = all(idle[h] for h in hands)
+        mask[13] = not idle["left"]
+        mask[14] = not idle["right"]
+        mask[15] = self._leaning() and not self._recovering()
+        return mask
+
+    def _lean(self) -> None:
+        """Gives up balancing on the feet (removes the CoM and chest tasks, cancels a recover)."""
+        ctrl = self._episode.controller
+        if self._recover_id is not None:
+            ctrl.cancel_option(self._recover_id)
+            self._recover_id = None
+        for task in self.released_tasks:
+            if task in ctrl.task_names:
+                ctrl.remove_task(task)
+
+    def _recover(self, f: dict) -> None:
+        """Starts the ``Recover`` option: back to the standing CoM above the feet's
+        centre, then the hands in contact released; pending reaches are cancelled."""
+        ctrl = self._episode.controller
+        for h in HANDS:
+            if self._hand_phase(h) in ("approach", "normal"):
+                ctrl.cancel_option(self._hands[h]["option"])
+                self._hands[h]["option"] = None
+        contacts = [self.limbs.hand_contacts[h] for h in HANDS if self.limbs.hand_contacts[h] in ctrl.contact_names]
+        target = [float(f["centre"][0]), float(f["centre"][1]), float(self._stand_com[2])]
+        self._recover_id = ctrl.start_option(Recover(
+            target, duration=self.recover_duration, upright="chest", release=tuple(contacts), priority=10, timeout=5.0,
+        ))
+
+    def step(self, action):
+        a = self._check_action(action)
+        if not self.action_masks()[a]:
+            a = 0
+        name = self.ACTIONS[a]
+        if name.startswith("reach_"):
+            _, side, surface = name.split("_", 2)
+            slot = SURFACES.index(surface)
+            self._lean()
+            for h in _SIDES[side]:
+                p, r = self._target(slot, h)
+                self._reach(h, p, r, approach=self.approach)
+        elif name.startswith("release_"):
+            self._release(name.split("_", 1)[1])
+        elif name == "recover":
+            self._recover(self._features())
+        while self._next_push < len(self.pushes) and self.pushes[self._next_push]["onset"] <= self.time + 1e-9:
+            p = self.pushes[self._next_push]
+            ang = math.radians(p["angle"])
+            self._episode.push("chest", [p["force"] * math.cos(ang), p["force"] * math.sin(ang), 0.0], duration=p["duration"])
+            self._next_push += 1
+        before = sum(self._hands[h]["touches"] for h in HANDS)
+        self._run(self.ticks_per_decision)
+        made = sum(self._hands[h]["touches"] for h in HANDS) - before
+        self._contacts_made += made
+
+        f = self._features()
+        fall = self._fall(f)
+        in_contact = sum(self.limbs.hand_contacts[h] in f["contact_force"] for h in HANDS)
+        dt = 1.0 / self.decision_hz
+        self._hand_seconds += in_contact * dt
+        ended = fall is None and self.time >= self.time_limit - 1e-9
+        feet_down = all(link in f["touching"] for link in self.limbs.foot_links)
+        success = ended and in_contact == 0 and feet_down and not self._leaning()
+        reward = -self.hand_cost * in_contact * dt - self.contact_cost * made
+        if fall is not None:
+            reward -= 10.0
+        elif success:
+            reward += 10.0
+        terminated = fall is not None or ended
+        if terminated:
+            self._needs_reset = True
+        info = self._info(f, success=success, fall=fall, contacts_made=self._contacts_made, hand_seconds=self._hand_seconds)
+        return self._observe(f), float(reward), terminated, False, info
+
+    # ------------------------------------------------------------ observation, info
+    def _observe(self, f: dict) -> np.ndarray:
+        o = super()._observe(f)
+        q, com = f["q"], f["com"]
+        pads = {h: self.model.frame_placement(q, self.limbs.hand_frames[h])[1] for h in HANDS}
+        for slot, name in enumerate(SURFACES):
+            if name not in self.standing:
+                continue
+            k = 33 + SLOT_SIZE * slot
+            d = self._nearest(slot, com) - com[:2]
+            dist = float(np.linalg.norm(d))
+            o[k] = 1.0
+            o[k + 1:k + 3] = d / dist if dist > 1e-9 else 0.0
+            o[k + 3] = dist
+            for j, h in enumerate(HANDS):
+                o[k + 4 + j] = np.linalg.norm(pads[h] - self._target(slot, h, q)[0])
+        return np.clip(np.nan_to_num(o, nan=0.0, posinf=10.0, neginf=-10.0), -10.0, 10.0).astype(np.float32)
+
+    def _info(self, f: dict, **extra) -> dict:
+        return super()._info(f, standing=list(self.standing), pushes=[dict(p) for p in self.pushes], params=dict(self.params),
+                             **extra)

@@ -1,0 +1,133 @@
+"""``contactgym/Brace-v0``: the per-episode draws (surfaces, pushes), the action
+masks, a seeded replay, the ``recover`` option from a lean on the wall, and the
+baselines. (Both checkers and the rendering run in ``test_envs.py`` for every id.)"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import contactgym  # noqa: F401
+from contactgym import baselines
+from contactgym.envs.brace import SURFACES, BraceEnv
+
+ENV_ID = "contactgym/Brace-v0"
+
+
+def test_draws_follow_the_scene_file():
+    env = BraceEnv(physics="mujoco")
+    counts = set()
+    for seed in range(12):
+        _, info = env.reset(seed=seed)
+        standing = info["standing"]
+        counts.add(len(standing))
+        assert 2 <= len(standing) <= 4 and set(standing) <= set(SURFACES)
+        # The surfaces that do not stand are not in the simulated scene (whose
+        # entries are numbered from 0 again).
+        names = [s["name"] for s in env.episode.surfaces()]
+        walls = {n.split(".")[0] for n in names if n.startswith("wall[")}
+        tables = {n.split(".")[0] for n in names if n.startswith("table[")}
+        assert len(walls) == sum(s.startswith("wall") for s in standing), (seed, names)
+        assert len(tables) == ("table" in standing), (seed, names)
+        pushes = info["pushes"]
+        assert 3 <= len(pushes) <= 5
+        onsets = [p["onset"] for p in pushes]
+        assert onsets == sorted(onsets) and 0.5 <= onsets[0] <= 1.5
+        assert all(abs(t * 10 - round(t * 10)) < 1e-9 for t in onsets), "onsets on the decision grid"
+        for p in pushes:
+            assert -110 <= p["angle"] <= 110 and 0.15 <= p["duration"] <= 0.3
+            assert 15 - 1e-9 <= p["force"] * p["duration"] <= 60 + 1e-9
+        # The observation marks the standing surfaces only.
+        obs = env._observe(env._features())
+        assert [bool(obs[33 + 6 * s]) for s in range(4)] == [n in standing for n in SURFACES]
+    assert len(counts) >= 2
+    _, info = env.reset(seed=0, options={"surfaces": 4, "pushes": 3.5, "wall_ahead_distance": 1.0})
+    assert info["standing"] == list(SURFACES) and len(info["pushes"]) == 3
+    with pytest.raises(ValueError, match="surfaces"):
+        env.reset(seed=0, options={"surfaces": 7})
+
+
+def test_masks_follow_the_hands_and_the_lean():
+    env = BraceEnv(physics="mujoco")
+    env.reset(seed=3, options={"surfaces": 4})
+    m = env.action_masks()
+    assert m.dtype == bool and m.shape == (16,)
+    assert m[:13].all() and not m[13] and not m[14] and not m[15]
+    env.step(1)  # reach the wall ahead with the left hand: the robot leans
+    m = env.action_masks()
+    assert not m[1] and not m[3] and m[2] and m[13] and not m[14] and m[15]
+    assert "com" not in env.episode.controller.task_names
+    env.step(15)  # recover: the reach is cancelled, the CoM task is back
+    m = env.action_masks()
+    assert "com" in env.episode.controller.task_names and not m[15] and m[1]
+    # A masked action is a wait.
+    obs, *_ = env.step(14)
+    assert np.all(np.isfinite(obs))
+
+
+def _play(env, seed, policy):
+    policy.reset()
+    obs, _ = env.reset(seed=seed)
+    out, rewards = [obs], []
+    while True:
+        obs, r, term, trunc, info = env.step(policy(obs, env.unwrapped))
+        out.append(obs)
+        rewards.append(r)
+        if term or trunc:
+            return np.array(out), np.array(rewards), info
+
+
+def test_a_seeded_episode_replays_bitwise():
+    a, b = gym.make(ENV_ID, physics="mujoco"), gym.make(ENV_ID, physics="mujoco")
+    pa = _play(a, 5, baselines.make_baseline("capture_point", ENV_ID))
+    pb = _play(b, 5, baselines.make_baseline("capture_point", ENV_ID))
+    assert pa[0].tobytes() == pb[0].tobytes() and pa[1].tobytes() == pb[1].tobytes()
+    assert pa[2]["pushes"] == pb[2]["pushes"]
+
+
+@pytest.mark.parametrize("physics", ["rapier", "mujoco"])
+def test_recover_pushes_off_the_wall_and_frees_the_hands(physics):
+    """A forward push of 48 N s with the wall ahead at 0.9 m: both hands catch the
+    robot, then ``recover`` brings the CoM back over the feet and releases the hands;
+    the robot stands free at the end of the episode (success)."""
+    env = BraceEnv(physics=physics, time_limit=6.0)
+    env.reset(seed=6, options={"surfaces": 2, "wall_ahead_distance": 0.9})
+    env.pushes = [{"onset": 0.5, "angle": 0.0, "force": 240.0, "duration": 0.2}]
+    leaned = recovered = caught = False
+    for _ in range(60):
+        a = 0
+        if env.time >= 0.55 and not leaned:
+            a, leaned = 3, True  # reach the wall ahead with both hands
+        elif leaned and not recovered and env.time >= 2.0:
+            a, recovered = 15, True
+        obs, r, term, trunc, info = env.step(a)
+        caught |= set(info["options"].values()) == {"contact"}
+        if term:
+            break
+    assert caught, "both hands held the wall before the recover"
+    assert info["fall"] is None, info["fall"]
+    assert info["success"], info
+    assert info["options"] == {"left": "idle", "right": "idle"}
+    assert set(info["contacts"]) == {"l_foot", "r_foot"}
+    assert "com" in env.episode.controller.task_names and "chest" in env.episode.controller.task_names
+    assert 1.0 < info["hand_seconds"] < 6.0
+
+
+def test_baselines_play_and_respect_the_masks():
+    env = gym.make(ENV_ID, physics="mujoco")
+    assert set(baselines.for_env(ENV_ID)) == {"never_reach", "brace_and_hold", "capture_point"}
+    for name in baselines.for_env(ENV_ID):
+        policy = baselines.make_baseline(name, ENV_ID)
+        policy.reset()
+        obs, _ = env.reset(seed=2)
+        while True:
+            a = policy(obs, env.unwrapped)
+            assert env.unwrapped.action_masks()[a], (name, a)
+            obs, r, term, trunc, info = env.step(a)
+            if term or trunc:
+                break
+        if name == "never_reach":
+            assert info["hand_seconds"] == 0.0 and info["contacts_made"] == 0
+    with pytest.raises(ValueError, match="unknown baseline"):
+        baselines.make_baseline("reach_immediately", ENV_ID)
