@@ -22,27 +22,26 @@ def test_draws_follow_the_scene_file():
         _, info = env.reset(seed=seed)
         standing = info["standing"]
         counts.add(len(standing))
-        assert 2 <= len(standing) <= 4 and set(standing) <= set(SURFACES)
+        assert 2 <= len(standing) <= 3 and set(standing) <= set(SURFACES)
         # The surfaces that do not stand are not in the simulated scene (whose
         # entries are numbered from 0 again).
         names = [s["name"] for s in env.episode.surfaces()]
         walls = {n.split(".")[0] for n in names if n.startswith("wall[")}
-        tables = {n.split(".")[0] for n in names if n.startswith("table[")}
-        assert len(walls) == sum(s.startswith("wall") for s in standing), (seed, names)
-        assert len(tables) == ("table" in standing), (seed, names)
+        assert len(walls) == len(standing) and not any(n.startswith("table") for n in names), (seed, names)
         pushes = info["pushes"]
         assert 3 <= len(pushes) <= 5
         onsets = [p["onset"] for p in pushes]
         assert onsets == sorted(onsets) and 0.5 <= onsets[0] <= 1.5
         assert all(abs(t * 10 - round(t * 10)) < 1e-9 for t in onsets), "onsets on the decision grid"
         for p in pushes:
-            assert -110 <= p["angle"] <= 110 and 0.15 <= p["duration"] <= 0.3
+            assert min(abs(p["angle"] - a) for a in BraceEnv.PUSH_SECTORS) <= 20 and 0.15 <= p["duration"] <= 0.3
             assert 15 - 1e-9 <= p["force"] * p["duration"] <= 60 + 1e-9
         # The observation marks the standing surfaces only.
         obs = env._observe(env._features())
-        assert [bool(obs[33 + 6 * s]) for s in range(4)] == [n in standing for n in SURFACES]
+        assert obs.shape == (BraceEnv.OBS_SIZE,) == (51,)
+        assert [bool(obs[33 + 6 * s]) for s in range(3)] == [n in standing for n in SURFACES]
     assert len(counts) >= 2
-    _, info = env.reset(seed=0, options={"surfaces": 4, "pushes": 3.5, "wall_ahead_distance": 1.0})
+    _, info = env.reset(seed=0, options={"surfaces": 3, "pushes": 3.5, "wall_ahead_distance": 1.0})
     assert info["standing"] == list(SURFACES) and len(info["pushes"]) == 3
     with pytest.raises(ValueError, match="surfaces"):
         env.reset(seed=0, options={"surfaces": 7})
@@ -50,19 +49,21 @@ def test_draws_follow_the_scene_file():
 
 def test_masks_follow_the_hands_and_the_lean():
     env = BraceEnv(physics="mujoco")
-    env.reset(seed=3, options={"surfaces": 4})
+    env.reset(seed=3, options={"surfaces": 3})
+    release_left, release_right, recover = (env.ACTIONS.index(a) for a in ("release_left", "release_right", "recover"))
+    assert (release_left, release_right, recover) == (10, 11, 12)
     m = env.action_masks()
-    assert m.dtype == bool and m.shape == (16,)
-    assert m[:13].all() and not m[13] and not m[14] and not m[15]
+    assert m.dtype == bool and m.shape == (13,)
+    assert m[:10].all() and not m[release_left] and not m[release_right] and not m[recover]
     env.step(1)  # reach the wall ahead with the left hand: the robot leans
     m = env.action_masks()
-    assert not m[1] and not m[3] and m[2] and m[13] and not m[14] and m[15]
+    assert not m[1] and not m[3] and m[2] and m[release_left] and not m[release_right] and m[recover]
     assert "com" not in env.episode.controller.task_names
-    env.step(15)  # recover: the reach is cancelled, the CoM task is back
+    env.step(recover)  # the reach is cancelled, the CoM task is back
     m = env.action_masks()
-    assert "com" in env.episode.controller.task_names and not m[15] and m[1]
+    assert "com" in env.episode.controller.task_names and not m[recover] and m[1]
     # A masked action is a wait.
-    obs, *_ = env.step(14)
+    obs, *_ = env.step(release_right)
     assert np.all(np.isfinite(obs))
 
 
@@ -93,6 +94,7 @@ def test_recover_pushes_off_the_wall_and_frees_the_hands(physics):
     the robot stands free at the end of the episode (success)."""
     env = BraceEnv(physics=physics, time_limit=6.0)
     env.reset(seed=6, options={"surfaces": 2, "wall_ahead_distance": 0.9})
+    assert "wall_ahead" in env.standing
     env.pushes = [{"onset": 0.5, "angle": 0.0, "force": 240.0, "duration": 0.2}]
     leaned = recovered = caught = False
     for _ in range(60):
@@ -100,7 +102,7 @@ def test_recover_pushes_off_the_wall_and_frees_the_hands(physics):
         if env.time >= 0.55 and not leaned:
             a, leaned = 3, True  # reach the wall ahead with both hands
         elif leaned and not recovered and env.time >= 2.0:
-            a, recovered = 15, True
+            a, recovered = env.ACTIONS.index("recover"), True
         obs, r, term, trunc, info = env.step(a)
         caught |= set(info["options"].values()) == {"contact"}
         if term:

@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from contactgym.envs.brace import SLOT_SIZE, SURFACES, BraceEnv
+
 WAIT, REACH_LEFT, REACH_RIGHT, REACH_BOTH, RELEASE = range(5)
 #: Observation index of the capture point's signed distance to the support polygon.
 CP_MARGIN = 9
@@ -79,10 +81,11 @@ BASELINES = {p.name: p for p in (NeverReach, ReachImmediately, CapturePoint)}
 
 
 # ---------------------------------------------------------------- Brace-v0
-#: Brace-v0's actions: reach surface s with hand(s) k is 1 + 3 s + k; recover is 15.
-BRACE_RECOVER = 15
+#: Brace-v0's actions: reach surface s with hand(s) k is 1 + 3 s + k; then release left,
+#: release right, recover.
+BRACE_RECOVER = BraceEnv.ACTIONS.index("recover")
 #: Observation entries of Brace-v0: the CoM velocity (x, y), the hands' phases, the surface slots.
-COM_VELOCITY, HAND_PHASES, SLOTS, SLOT_SIZE, N_SLOTS = slice(3, 5), slice(30, 32), 33, 6, 4
+COM_VELOCITY, HAND_PHASES, SLOTS, N_SLOTS = slice(3, 5), slice(30, 32), 33, len(SURFACES)
 
 
 def fall_surface(obs: np.ndarray, min_cos: float = 0.7, min_speed: float = 0.1) -> int | None:
@@ -103,9 +106,9 @@ def fall_surface(obs: np.ndarray, min_cos: float = 0.7, min_speed: float = 0.1) 
     return best
 
 
-#: The hands a baseline reaches a surface slot with (0 left, 1 right, 2 both): the near
-#: hand for a side wall (the far arm would cross the chest), both for the others.
-BRACE_HANDS = (2, 0, 1, 2)
+#: The hands a baseline reaches a wall with (0 left, 1 right, 2 both): both ahead, the
+#: near hand to the side (the far arm would cross the chest).
+BRACE_HANDS = {"wall_ahead": 2, "wall_left": 0, "wall_right": 1}
 
 
 class _BraceReach:
@@ -117,7 +120,7 @@ class _BraceReach:
         s = fall_surface(obs)
         if s is None:
             return None
-        a = 1 + 3 * s + BRACE_HANDS[s]
+        a = 1 + 3 * s + BRACE_HANDS[SURFACES[s]]
         return a if env.action_masks()[a] else None
 
 

@@ -170,11 +170,12 @@ class Recover(_Option):
     """Back to standing on the feet with the hands free, from a lean on the hands:
     the CoM task ``com`` (priority ``priority``) moves the CoM to ``com`` along a
     minimum-jerk path of ``duration`` s, pushing the body off its supports, and the
-    frame ``upright`` (if given) is held upright one level below. When the path has
-    ended and the CoM has reached its target (within 3 cm) or stopped (slower than
-    3 cm/s: the hands hold it back), the contacts ``release`` are released. Converges
-    when they are gone and the CoM is at its target; its two tasks then stay, as the
-    standing stack's (named ``com`` and after ``upright``)."""
+    frame ``upright`` (if given) is held upright one level below. When the capture
+    point (``c + c_dot / omega``) comes within 7 cm of the target, horizontally (the
+    momentum then carries the CoM over the feet), the contacts ``release`` are
+    released; if the hands cannot push it that far they hold on until the timeout.
+    Converges when they are gone and the CoM is at its target; its two tasks then
+    stay, as the standing stack's (named ``com`` and after ``upright``)."""
 
     kind: ClassVar[str] = "recover"
     com: Vector

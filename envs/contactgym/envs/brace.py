@@ -1,5 +1,5 @@
 """``contactgym/Brace-v0``: pushed again and again from varying directions, the
-humanoid may brace itself on the walls and the table around it with its hands,
+humanoid may brace itself on the walls around it with its hands,
 and should let go and stand free again once it is stable. The agent decides when,
 where and with which hand to make and break contacts; the controller's options
 execute the decisions (``reach``, ``release``, and ``recover``: the CoM pushed back
@@ -13,13 +13,13 @@ import math
 import numpy as np
 
 from contactgym.envs.base import HANDS, ContactEnv
-from contactgym.envs.geometry import PAD_ON_TOP, PAD_ON_WALL, rot_z
+from contactgym.envs.geometry import PAD_ON_WALL, rot_z
 from contactgym.envs.wall_reach import WallReachEnv
 from contactgym.specs import Recover
 
-#: The four surface slots and their entries in ``models/scenes/brace.toml``.
-SURFACES = ("wall_ahead", "wall_left", "wall_right", "table")
-_ENTRIES = ("wall[0]", "wall[1]", "wall[2]", "table[0]")
+#: The surface slots (walls) and their entries in ``models/scenes/brace.toml``.
+SURFACES = ("wall_ahead", "wall_left", "wall_right")
+_ENTRIES = ("wall[0]", "wall[1]", "wall[2]")
 #: Observation entries per surface slot, after the 33 of :class:`ContactEnv`.
 SLOT_SIZE = 6
 #: Reach sides: the hands an action moves.
@@ -32,60 +32,59 @@ def _actions() -> tuple[str, ...]:
 
 
 class BraceEnv(ContactEnv):
-    """Stand through 3-5 pushes, bracing on the surfaces around when a push is too
+    """Stand through 3-5 pushes, bracing on the walls around when a push is too
     strong for the feet, with the hands free whenever possible.
 
-    **Scene** (``models/scenes/brace.toml``, drawn each episode): of four surfaces
-    (a wall ahead 0.8-1.3 m away, walls to the left and right 0.6-1.1 m away, each
-    turned by up to 10 degrees, and a table whose top is at hip height, 0.75-0.85 m,
-    0.4-0.5 m ahead), ``surfaces`` (2-4) stand, chosen at random. Pushes at the chest:
-    ``pushes`` (3-5) of them, the first at ``first_push`` (0.5-1.5 s), the next ones
-    2-3.2 s apart, each in its own direction (-110 to 110 degrees from the robot's
-    forward axis: nothing stands behind it), impulse (15-60 N s) and duration
-    (0.15-0.3 s). In WallReach a forward push of 40 N s topples the robot unless a
-    hand catches it; sideways the feet absorb more. Onsets fall on the decision
-    grid, so a push starts with the step it is due in (the agent sees it one
-    decision later).
+    **Scene** (``models/scenes/brace.toml``, drawn each episode): of three walls (ahead,
+    0.7-1.0 m away; to the left and to the right, 0.5-0.8 m away; each turned by up
+    to 10 degrees), ``surfaces`` (2 or 3) stand, chosen at random. Pushes at the
+    chest: ``pushes`` (3-5) of them, the first at ``first_push`` (0.5-1.5 s), the
+    next ones 2-3.2 s apart, each in its own direction (forward, to the left or to
+    the right, turned by up to 20 degrees: nothing stands behind the robot), impulse
+    (15-60 N s) and duration (0.15-0.3 s). Onsets fall on the decision grid, so a
+    push starts with the step it is due in (the agent sees it one decision later).
+    On the feet alone the robot takes about 35 N s forward and 45 N s sideways; a
+    reach at the first decision after a stronger push, toward the wall it falls to,
+    catches it (both hands ahead, the near hand to the side), and ``recover`` then
+    brings it back to standing. A table at hip height ahead was tried as a fourth
+    surface and left out: falling forward, the chest lands on it before the hands.
 
-    **Status**: the scene's difficulty is not calibrated yet. On a first handful of
-    seeds the baselines fall in most episodes, the capture-point rule included, so
-    the ranges (and the table's place) are still to be tuned until the feet absorb
-    some pushes, a timely brace survives the others, and the sequence of decisions
-    decides the outcome.
+    **Status**: the baselines and a trained agent are not evaluated yet; the
+    capture-point rule reaches late (the capture point leaves the support some
+    0.3 s after the push), and whether a baseline solves the task is still open.
 
-    **Actions** (``Discrete(16)``); invalid ones are masked by :meth:`action_masks`
+    **Actions** (``Discrete(13)``); invalid ones are masked by :meth:`action_masks`
     (and are a wait):
 
     =======  =====================================  ===================================
     id       action                                 valid when
     =======  =====================================  ===================================
     0        wait                                   always
-    1-12     reach surface ``s`` (0 wall ahead,     the surface stands, the hand(s)
-             1 left wall, 2 right wall, 3 table)    idle; id ``1 + 3 s + k``
-             with the left (k = 0), right (1) or
-             both (2) hands
-    13, 14   release the left, the right hand       that hand reaches or holds
-    15       recover                                leaning (no CoM task), no recover
+    1-9      reach wall ``s`` (0 ahead, 1 left,     the wall stands, the hand(s) idle;
+             2 right) with the left (k = 0), right  id ``1 + 3 s + k``
+             (1) or both (2) hands
+    10, 11   release the left, the right hand       that hand reaches or holds
+    12       recover                                leaning (no CoM task), no recover
                                                     running
     =======  =====================================  ===================================
 
-    A reach goes to the point of the surface in front of the chest, shifted by
-    0.25 m to the hand's side (a wall: at 1.15 m height, through a point 5 cm off it;
-    the table: 8 cm from its near edge), and makes the contact (5 x 5 cm, mu 0.7)
-    on the touch. It gives up balancing on the feet, as in WallReach: the CoM and
-    chest tasks are removed (and a running recover is cancelled). ``recover`` brings
-    them back (the ``Recover`` option): the CoM moves to the standing CoM above the
-    feet's centre along a 0.8 s minimum-jerk path, the chest upright, pushing the
-    body off the surfaces; when the CoM has come back as far as the hands let it, the
-    hands are released. Recovering too early (the CoM still beyond the feet) is a
-    fall; not recovering costs the hands' time in contact.
+    A reach goes to the point of the wall in front of the chest at 1.15 m height,
+    shifted by 0.25 m to the hand's side, through a point 5 cm off it, and makes the
+    contact (5 x 5 cm, mu 0.7) on the touch. It gives up balancing on the feet, as
+    in WallReach: the CoM and chest tasks are removed (and a running recover is
+    cancelled). ``recover`` brings them back (the ``Recover`` option): the CoM moves
+    to the standing CoM above the feet's centre along a 0.5 s minimum-jerk path, the
+    chest upright, pushing the body off the wall; when the capture point comes
+    within 7 cm of that centre the hands are released (if the hands cannot push it
+    that far they hold on, and the recover gives up after 5 s). Not recovering
+    costs the hands' time in contact.
 
-    **Observation** (57 entries): the 33 of :class:`ContactEnv` (the hand targets
-    of entries 28-29 are those of the hands' last reaches), then per surface slot
-    ``s`` (entries ``33 + 6 s`` on): whether it stands (1 or 0), the horizontal unit
-    vector from the CoM to the surface's nearest point (world x, y), the CoM's
+    **Observation** (51 entries): the 33 of :class:`ContactEnv` (the hand targets
+    of entries 28-29 are those of the hands' last reaches), then per wall ``s``
+    (entries ``33 + 6 s`` on): whether it stands (1 or 0), the horizontal unit
+    vector from the CoM to the wall's nearest point (world x, y), the CoM's
     horizontal distance to it (m), and the distances of the left and right hand
-    (pads) to the points a reach of that hand would go to (m); zeros for a surface
+    (pads) to the points a reach of that hand would go to (m); zeros for a wall
     that does not stand. The pushes are not observed.
 
     **Reward**: ``-0.2`` per second and hand in contact, ``-0.5`` per contact made,
@@ -100,11 +99,10 @@ class BraceEnv(ContactEnv):
     **Reset options** fix the episode's parameters: ``surfaces``, ``pushes``,
     ``first_push``, and the scene's ``wall_ahead_distance``, ``wall_ahead_yaw``,
     ``wall_left_distance``, ``wall_left_yaw``, ``wall_right_distance``,
-    ``wall_right_yaw``, ``table_x``, ``table_y``, ``table_height``; the per-push
-    draws and the choice of surfaces come from the seed.
+    ``wall_right_yaw``; the per-push draws and the choice of walls come from the seed.
 
     ``info``: ``success``, ``fall``, ``contacts_made``, ``hand_seconds``,
-    ``standing`` (the surfaces of the episode), ``pushes`` (onset s, angle deg,
+    ``standing`` (the walls of the episode), ``pushes`` (onset s, angle deg,
     force N, duration s), and the diagnostics of :meth:`ContactEnv._info`.
     """
 
@@ -117,16 +115,16 @@ class BraceEnv(ContactEnv):
         "wall_left_yaw": "wall[1].yaw",
         "wall_right_distance": "wall[2].distance",
         "wall_right_yaw": "wall[2].yaw",
-        "table_x": "table[0].x",
-        "table_y": "table[0].y",
-        "table_height": "table[0].height",
         "surfaces": "episode.surfaces",
         "pushes": "episode.pushes",
         "first_push": "episode.first_push",
     }
     #: Per-push draws: name -> the range's key in the scene file.
-    PUSH_RANGES = {"gap": "episode.push_gap", "angle": "episode.push_angle", "impulse": "episode.push_impulse",
+    PUSH_RANGES = {"gap": "episode.push_gap", "jitter": "episode.push_jitter", "impulse": "episode.push_impulse",
                    "duration": "episode.push_duration"}
+    #: Directions of the pushes (deg from +x, the direction of the force), one drawn
+    #: per push, then turned by its ``jitter``: ahead, to the left, to the right.
+    PUSH_SECTORS = (0.0, 90.0, -90.0)
     OBS_SIZE = 33 + SLOT_SIZE * len(SURFACES)
     # A catch on a wall as in WallReach (see there): the reach's height, gain, approach,
     # the tasks a reach removes, the armature, and the pelvis height of a fall.
@@ -138,10 +136,8 @@ class BraceEnv(ContactEnv):
     min_pelvis_height = WallReachEnv.min_pelvis_height
     #: Lateral offset of a hand's target from the point in front of the chest (m).
     hand_offset = 0.25
-    #: Where a table reach touches: this far behind the top's near edge (m).
-    table_inset = 0.08
     #: Duration of the recover's CoM path (s).
-    recover_duration = 0.8
+    recover_duration = 0.5
     hand_cost = 0.2
     contact_cost = 0.5
 
@@ -164,11 +160,12 @@ class BraceEnv(ContactEnv):
         onset = self.params["first_push"]
         for k in range(int(self.params["pushes"])):
             draw = {name: float(rng.uniform(*r)) for name, r in self._push_ranges.items()}
+            angle = self.PUSH_SECTORS[int(rng.integers(len(self.PUSH_SECTORS)))] + draw["jitter"]
             if k > 0:
                 onset += draw["gap"]
             t = round(onset * self.decision_hz) / self.decision_hz
             if t + draw["duration"] < self.time_limit:
-                self.pushes.append({"onset": t, "angle": draw["angle"], "force": draw["impulse"] / draw["duration"],
+                self.pushes.append({"onset": t, "angle": angle, "force": draw["impulse"] / draw["duration"],
                                     "duration": draw["duration"]})
 
     def _target(self, slot: int, hand: str, q=None) -> tuple[np.ndarray, np.ndarray]:
@@ -178,11 +175,6 @@ class BraceEnv(ContactEnv):
         _, chest = self.model.frame_placement(q, "chest")
         side = 1.0 if hand == "left" else -1.0
         name = SURFACES[slot]
-        if name == "table":
-            p = self.params
-            near = p["table_x"] - 0.15 + self.table_inset
-            y = np.clip(chest[1] + side * self.hand_offset, p["table_y"] - 0.55, p["table_y"] + 0.55)
-            return np.array([near, y, p["table_height"]]), PAD_ON_TOP
         r = rot_z(self.params[f"{name}_yaw"])
         inward, tangent = r[:, 0], r[:, 1]
         depth = self.params[f"{name}_distance"] - float(chest[:2] @ inward[:2])
@@ -191,13 +183,8 @@ class BraceEnv(ContactEnv):
         return p, r @ PAD_ON_WALL
 
     def _nearest(self, slot: int, com: np.ndarray) -> np.ndarray:
-        """The surface's nearest point to the CoM, horizontally (x, y)."""
+        """The wall's nearest point to the CoM, horizontally (x, y)."""
         name = SURFACES[slot]
-        if name == "table":
-            p = self.params
-            x = np.clip(com[0], p["table_x"] - 0.15, p["table_x"] + 0.15)
-            y = np.clip(com[1], p["table_y"] - 0.6, p["table_y"] + 0.6)
-            return np.array([x, y])
         r = rot_z(self.params[f"{name}_yaw"])
         inward = r[:2, 0]
         depth = self.params[f"{name}_distance"] - float(com[:2] @ inward)
@@ -234,9 +221,10 @@ class BraceEnv(ContactEnv):
             if name in self.standing:
                 for k, hands in enumerate(_SIDES.values()):
                     mask[1 + 3 * slot + k] = all(idle[h] for h in hands)
-        mask[13] = not idle["left"]
-        mask[14] = not idle["right"]
-        mask[15] = self._leaning() and not self._recovering()
+        n = 1 + 3 * len(SURFACES)
+        mask[n] = not idle["left"]
+        mask[n + 1] = not idle["right"]
+        mask[n + 2] = self._leaning() and not self._recovering()
         return mask
 
     def _lean(self) -> None:

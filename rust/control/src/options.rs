@@ -19,7 +19,7 @@
 //! * `Recover`: back to standing on the feet with the hands free, from a lean on
 //!   the hands: the standing stack's CoM and upright tasks come back (the CoM along
 //!   a minimum-jerk path to its target), pushing the body off the supports; when the
-//!   CoM has come back as far as the hands let it, the hands' contacts are released.
+//!   capture point is back near the target, the hands' contacts are released.
 //!
 //! Events: `Touch` (reach made contact), `Converged`, `TimedOut` (the option's
 //! deadline passed), `Infeasible` (the controller reported an infeasible
@@ -57,21 +57,25 @@ pub enum OptionKind {
     /// velocity and acceleration fed forward in (48)); `0` sets the target at once.
     LowerPelvis { frame: String, height: f64, duration: f64 },
     /// Return to standing on the feet: the CoM task `com` (the standing stack's name)
-    /// moves the CoM to `com` along a minimum-jerk path of `duration` s, and the task
-    /// named after the frame `upright` (if given) holds that frame upright, one level
-    /// below. Once the path has ended and the CoM is within [`RECOVER_RELEASE_DISTANCE`]
-    /// of its target or slower than [`RECOVER_STALL_SPEED`] (the hands hold it back),
-    /// the contacts `release` are released, each by a `Release` option. Converges when
-    /// they are gone and the CoM is at its target; the two tasks then stay in the
-    /// stack, as the standing stack's.
+    /// moves the CoM to `com` (above the feet) along a minimum-jerk path of `duration`
+    /// s, and the task named after the frame `upright` (if given) holds that frame
+    /// upright, one level below: the hands push the body off its supports. Once the
+    /// capture point of the linear inverted pendulum, `c + c_dot / omega` with
+    /// `omega = sqrt(g / c_z)`, is within [`RECOVER_RELEASE_RADIUS`] of the target
+    /// (horizontally), the momentum carries the CoM over the feet and the contacts
+    /// `release` are released, each by a `Release` option. Converges when they are gone
+    /// and the CoM is at its target; the two tasks then stay in the stack, as the
+    /// standing stack's. If the hands cannot push the capture point that far, they
+    /// hold on until the option times out.
     Recover { com: Vector3<f64>, duration: f64, upright: Option<String>, release: Vec<String> },
 }
 
-/// `Recover`: the CoM distance to its target under which the hands are released (m).
-pub const RECOVER_RELEASE_DISTANCE: f64 = 0.03;
-/// `Recover`: the CoM speed under which the CoM has come back as far as the hands let
-/// it, and they are released (m/s).
-pub const RECOVER_STALL_SPEED: f64 = 0.03;
+/// `Recover`: the horizontal distance of the capture point to the CoM target under
+/// which the hands are released (m): well inside the support of two feet around
+/// their centre.
+pub const RECOVER_RELEASE_RADIUS: f64 = 0.07;
+/// Gravity of the capture point (m/s^2).
+const GRAVITY: f64 = 9.81;
 /// Gains of `Recover`'s CoM and upright tasks (critically damped).
 const RECOVER_COM_KP: f64 = 50.0;
 const RECOVER_UPRIGHT_KP: f64 = 50.0;
@@ -114,8 +118,6 @@ pub struct Behaviour {
     /// Release only, once converged: the task holding the released frame. Recover:
     /// its upright task.
     pub hold: Option<String>,
-    /// Recover only: the time and CoM error at the last update (for the CoM speed).
-    last_com: Option<(f64, Vector3<f64>)>,
 }
 
 /// A straight move `(t0, from, to, duration)` (see [`min_jerk`]).
@@ -357,7 +359,7 @@ impl OptionRunner {
             _ => None,
         };
         let phase = if matches!(kind, OptionKind::Reach { .. } | OptionKind::Recover { .. }) { OptionPhase::Approach } else { OptionPhase::Holding };
-        self.behaviours.push(Behaviour { id, kind, phase, started: ctrl.time(), timeout, priority, task: task_name, infeasible_run: 0, path, hold, last_com: None });
+        self.behaviours.push(Behaviour { id, kind, phase, started: ctrl.time(), timeout, priority, task: task_name, infeasible_run: 0, path, hold });
         Ok(id)
     }
 
@@ -503,21 +505,21 @@ impl OptionRunner {
                     }
                 }
                 (OptionKind::Recover { com: target, release, .. }, phase) => {
-                    let error = ctrl.data().com - target;
-                    let speed = match b.last_com {
-                        Some((t0, e0)) if t > t0 => (error - e0).norm() / (t - t0),
-                        _ => f64::INFINITY,
-                    };
-                    b.last_com = Some((t, error));
-                    let path_done = b.path.is_none_or(|(t0, _, _, d)| t >= t0 + d);
+                    let data = ctrl.data();
+                    let com_velocity = &data.com_jacobian * DVector::from_column_slice(v);
+                    let com_velocity = Vector3::new(com_velocity[0], com_velocity[1], com_velocity[2]);
                     match phase {
-                        OptionPhase::Approach if path_done && (error.norm() < RECOVER_RELEASE_DISTANCE || speed < RECOVER_STALL_SPEED) => {
-                            b.phase = OptionPhase::Normal;
-                            releases.extend(release.iter().filter(|c| ctrl.has_contact(c)).cloned());
+                        OptionPhase::Approach => {
+                            let capture = capture_point(&data.com, &com_velocity);
+                            if (capture - Vector2::new(target.x, target.y)).norm() < RECOVER_RELEASE_RADIUS {
+                                b.phase = OptionPhase::Normal;
+                                releases.extend(release.iter().filter(|c| ctrl.has_contact(c)).cloned());
+                            }
                         }
                         OptionPhase::Normal => {
                             let free = release.iter().all(|c| !ctrl.has_contact(c));
-                            if free && error.norm() < p.position_tolerance && speed < p.velocity_tolerance {
+                            let at_rest = com_velocity.norm() < p.velocity_tolerance;
+                            if free && (data.com - target).norm() < p.position_tolerance && at_rest {
                                 finished.push((b.id, OptionEvent::Converged));
                             }
                         }
@@ -572,6 +574,13 @@ impl OptionRunner {
             let _ = ctrl.set_task_reference(name, &reference);
         }
     }
+}
+
+/// The horizontal capture point `c + c_dot / omega` of the linear inverted pendulum,
+/// `omega = sqrt(g / c_z)` (Pratt et al. 2006, see `docs/references.md`).
+pub fn capture_point(com: &Vector3<f64>, com_velocity: &Vector3<f64>) -> Vector2<f64> {
+    let omega = (GRAVITY / com.z.max(1e-3)).sqrt();
+    Vector2::new(com.x + com_velocity.x / omega, com.y + com_velocity.y / omega)
 }
 
 /// `target` moved back by `d` along its z axis (the pad's outward normal).

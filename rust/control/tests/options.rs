@@ -5,11 +5,12 @@
 mod common;
 
 use common::{humanoid, integrate_step, standing_configuration, standing_controller};
+use contactgym_control::options::{capture_point, RECOVER_RELEASE_RADIUS};
 use contactgym_control::{ContactSpec, ControlStatus, OptionEvent, OptionKind, OptionPhase, Supervisor};
 use contactgym_dynamics::kinematics::{forward_kinematics, frame_placement};
 use contactgym_dynamics::spatial::Se3;
 use contactgym_dynamics::{com, Data};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DVector, Matrix3, Vector2, Vector3};
 
 /// A pad pose facing a wall whose surface is the plane x = `wall_x` (normal -x).
 fn wall_target(y: f64, z: f64, wall_x: f64) -> Se3 {
@@ -174,11 +175,12 @@ fn options_reject_bad_input() {
 }
 
 /// `Recover` from a stance with the right hand on a wall and the standing CoM task
-/// removed (as WallReach's reach does): the CoM follows its minimum-jerk path back
-/// while the hand is still in contact, then the hand is released, and the option
+/// removed (as WallReach's reach does): the CoM follows its minimum-jerk path while
+/// the hand is still in contact, the hand is released at the first tick where the
+/// capture point is within `RECOVER_RELEASE_RADIUS` of the target, and the option
 /// converges leaving the standing tasks `com` and `chest` in the stack.
 #[test]
-fn recover_moves_the_com_back_then_releases_the_hands() {
+fn recover_moves_the_com_then_releases_the_hands() {
     let model = humanoid();
     let mut q = standing_configuration(&model);
     let mut v = DVector::zeros(model.nv);
@@ -208,7 +210,9 @@ fn recover_moves_the_com_back_then_releases_the_hands() {
     ctrl.drain_option_events();
 
     let c0 = com::com(&model, &mut data, q.as_slice()).unwrap();
-    let target = c0 + Vector3::new(-0.04, 0.01, 0.0);
+    // Sideways over the right foot: far enough that the capture point starts outside
+    // the release disc.
+    let target = c0 + Vector3::new(0.0, -0.09, 0.0);
     let duration = 0.5;
     let kind = OptionKind::Recover { com: target, duration, upright: Some("chest".into()), release: vec!["r_hand".into()] };
     let rec = ctrl.start_option(kind, 10, 5.0).unwrap();
@@ -217,19 +221,29 @@ fn recover_moves_the_com_back_then_releases_the_hands() {
     for tick in 1..=5000 {
         let out = ctrl.tick(q.as_slice(), v.as_slice()).unwrap().clone();
         assert_eq!(out.status, Some(ControlStatus::Ok), "tick {tick}");
-        integrate_step(&model, &mut q, &mut v, &out.ddq, dt);
-        events.extend(ctrl.drain_option_events());
+        // The capture point the option sees after this tick (the state it was computed at).
+        let c = com::com(&model, &mut data, q.as_slice()).unwrap();
+        let jv = com::com_jacobian(&model, &mut data, q.as_slice()).unwrap() * &v;
+        let cd = Vector3::new(jv[0], jv[1], jv[2]);
+        let capture = capture_point(&c, &cd);
+        let inside = (capture - Vector2::new(target.x, target.y)).norm() < RECOVER_RELEASE_RADIUS;
         let t = tick as f64 * dt;
-        if t <= duration {
+        if released_at.is_none() {
+            if ctrl.option(rec).unwrap().phase == OptionPhase::Normal {
+                assert!(inside, "released at {t} s with the capture point {capture} outside the disc");
+                released_at = Some(t);
+            } else {
+                assert!(!inside, "not released at {t} s with the capture point {capture} inside the disc");
+                assert!(ctrl.controller.has_contact("r_hand"));
+            }
+        }
+        if t <= duration && released_at.is_none() {
             let tau = t / duration;
             let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-            let c = com::com(&model, &mut data, q.as_slice()).unwrap();
             worst = worst.max((c - (c0 + (target - c0) * s)).norm());
-            assert!(ctrl.controller.has_contact("r_hand"), "released during the CoM's path (tick {tick})");
         }
-        if released_at.is_none() && ctrl.option(rec).unwrap().phase == OptionPhase::Normal {
-            released_at = Some(t);
-        }
+        integrate_step(&model, &mut q, &mut v, &out.ddq, dt);
+        events.extend(ctrl.drain_option_events());
         if events.contains(&(rec, OptionEvent::Converged)) {
             break;
         }
@@ -237,7 +251,7 @@ fn recover_moves_the_com_back_then_releases_the_hands() {
     // The CoM tracks its path (velocity and acceleration fed forward) within 2 mm.
     assert!(worst < 2e-3, "largest CoM path error {worst}");
     let released_at = released_at.expect("the hand was released");
-    assert!(released_at >= duration - 1e-9, "released at {released_at} s, before the path's end");
+    assert!(released_at > 0.05 && released_at < duration, "released at {released_at} s");
     assert!(events.contains(&(rec, OptionEvent::Converged)), "{events:?}");
     assert!(!ctrl.controller.has_contact("r_hand"));
     let names: Vec<_> = ctrl.controller.tasks().iter().map(|t| t.name.clone()).collect();
