@@ -235,3 +235,36 @@ def test_linear_schedules(tmp_path):
     hp_file.write_text(SMALL["ppo"] + "  learning_rate: fast\n")
     with pytest.raises(ValueError, match="learning_rate"):
         train.train("ppo", "contactgym/WallReach-v0", vec="dummy", runs_dir=tmp_path, name="bad", eval_freq=10**6, progress=False, hyperparams_file=hp_file)
+
+
+def test_evaluation_over_training_seeds(tmp_path):
+    """``--seeds``: one model per training seed (``{seed}`` in ``--model``), each
+    evaluated as on its own, the baselines once, and the IQM over the seeds with its
+    stratified bootstrap interval."""
+    from contactgym.seeds import iqm, stratified_bootstrap_ci
+
+    hp = tmp_path / "hp.yml"
+    hp.write_text(SMALL["ppo"])
+    for seed in (0, 1):
+        train.train("ppo", "contactgym/WallReach-v0", seed=seed, vec="dummy", runs_dir=tmp_path, name=f"ppo_s{seed}",
+                    eval_freq=10**6, progress=False, hyperparams_file=hp)
+    pattern = str(tmp_path / "ppo_s{seed}" / "model.zip")
+    out = tmp_path / "seeds.json"
+    assert evaluation.main(["--model", pattern, "--seeds", "0", "1", "--episodes", "2", "--baselines", "never_reach",
+                            "--workers", "1", "--physics", "mujoco", "--out", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert list(report["agents"]) == ["ppo seed 0", "ppo seed 1", "never_reach"]
+    # Each seed's figures are those of its model evaluated alone.
+    alone = evaluation.evaluate("contactgym/WallReach-v0", tmp_path / "ppo_s1" / "model.zip", "ppo", 2, [], 1, None,
+                                physics=["mujoco"])
+    assert report["agents"]["ppo seed 1"]["by_physics"]["mujoco"] == alone["agents"]["ppo"]["by_physics"]["mujoco"]
+    agg = report["training_seeds"]
+    assert agg["seeds"] == [0, 1] and agg["algo"] == "ppo"
+    rates = [report["agents"][f"ppo seed {s}"]["by_physics"]["mujoco"]["success_rate"] for s in (0, 1)]
+    s = agg["by_physics"]["mujoco"]["success_rate"]
+    assert s["per_seed"] == {"0": rates[0], "1": rates[1]}
+    assert s["iqm"] == pytest.approx(iqm(rates)) and s["ci95"] == pytest.approx(list(stratified_bootstrap_ci({"contactgym/WallReach-v0": rates})))
+    # Bad uses are clear errors.
+    assert evaluation.main(["--model", str(tmp_path / "ppo_s0" / "model.zip"), "--seeds", "0", "--episodes", "1"]) == 2
+    assert evaluation.main(["--model", pattern, "--seeds", "0", "7", "--episodes", "1"]) == 2
+    assert evaluation.main(["--model", pattern, "--seeds", "0", "0", "--episodes", "1"]) == 2

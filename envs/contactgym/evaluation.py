@@ -3,6 +3,7 @@
     python agents/evaluate.py [--env contactgym/WallReach-v0] [--model runs/latest/model.zip]
         [--algo ppo] [--episodes 100] [--baselines all|none|a,b] [--workers 2] [--out runs/latest/eval.json]
         [--physics rapier|mujoco|rapier,mujoco] [--ray [ADDRESS]] [--actors N]
+        [--seeds 0 1 2  (with --model 'runs/name_s{seed}')]
 
 (``contactgym eval`` takes the same options; both run :func:`main`.)
 
@@ -24,6 +25,14 @@ JSON report (``--out``) is ``{"env_id", "episodes", "seeds", "physics", "agents"
 "agreement": {name: fraction of seeds with the same outcome on both engines}}``
 (the top-level figures are the first engine's; ``agreement`` only with two
 engines); a table is printed.
+
+``--seeds S ...`` evaluates one trained model per training seed, ``--model``
+naming them with ``{seed}`` (``runs/ppo_s{seed}/model.zip``), on the same episodes:
+the report's agents are ``"<algo> seed S"`` (and the baselines, once), and
+``"training_seeds": {"algo", "seeds", "models", "by_physics": {engine:
+{"success_rate", "mean_return": {"per_seed", "iqm", "ci95"}}}}`` gives the
+interquartile mean over the seeds with its stratified bootstrap interval
+(:mod:`contactgym.seeds`).
 """
 
 from __future__ import annotations
@@ -269,6 +278,68 @@ def evaluate(
     return report
 
 
+def evaluate_seeds(
+    env_id: str, model_pattern: str, seeds: list[int], algo: str, episodes: int, baseline_names: list[str], workers: int,
+    out: Path | None, physics: list[str] | tuple[str, ...] = ("rapier",), ray=None,
+) -> dict:
+    """:func:`evaluate` of the model of each training seed (``model_pattern`` with
+    ``{seed}``; the baselines once), merged into one report with the IQM over the
+    seeds and its interval (``report["training_seeds"]``, see the module docs)."""
+    from contactgym.seeds import summarize_seeds
+
+    physics = list(physics)
+    merged: dict | None = None
+    models = []
+    for i, seed in enumerate(seeds):
+        model = Path(model_pattern.format(seed=seed))
+        models.append(str(model))
+        r = evaluate(env_id, model, algo, episodes, baseline_names if i == 0 else [], workers, None, physics, ray)
+        label = f"{algo} seed {seed}"
+        r["agents"] = {(label if k == algo else k): v for k, v in r["agents"].items()}
+        for engine in physics:
+            r["outcomes"][engine] = {(label if k == algo else k): v for k, v in r["outcomes"][engine].items()}
+        if "agreement" in r:
+            r["agreement"] = {(label if k == algo else k): v for k, v in r["agreement"].items()}
+        if merged is None:
+            merged = r
+            continue
+        merged["agents"][label] = r["agents"][label]
+        for engine in physics:
+            merged["outcomes"][engine][label] = r["outcomes"][engine][label]
+        if "agreement" in r:
+            merged["agreement"][label] = r["agreement"][label]
+        merged["wall_time_s"] += r["wall_time_s"]
+    assert merged is not None
+    labels = [f"{algo} seed {s}" for s in seeds]
+    merged["agents"] = {**{k: merged["agents"][k] for k in labels}, **{k: v for k, v in merged["agents"].items() if k not in labels}}
+    merged["training_seeds"] = {
+        "algo": algo, "seeds": list(seeds), "models": models,
+        "by_physics": {
+            engine: {
+                key: summarize_seeds({s: merged["agents"][f"{algo} seed {s}"]["by_physics"][engine][key] for s in seeds}, task=env_id)
+                for key in ("success_rate", "mean_return")
+            }
+            for engine in physics
+        },
+    }
+    if out:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(merged, indent=2))
+    return merged
+
+
+def format_seeds(report: dict) -> str:
+    """The lines of the training-seeds aggregate of a :func:`evaluate_seeds` report."""
+    t = report["training_seeds"]
+    rows = []
+    for engine, r in t["by_physics"].items():
+        s, ret = r["success_rate"], r["mean_return"]
+        rows.append(f"{t['algo']} over seeds {', '.join(map(str, t['seeds']))} ({engine}): success IQM {s['iqm']:.3f} "
+                    f"[{s['ci95'][0]:.3f}, {s['ci95'][1]:.3f}], return IQM {ret['iqm']:.2f} "
+                    f"[{ret['ci95'][0]:.2f}, {ret['ci95'][1]:.2f}] (stratified bootstrap, 95 %)")
+    return "\n".join(rows)
+
+
 def algo_of(model: Path) -> str | None:
     """The algorithm recorded in the run's config.json (next to the model or one up;
     in the directory itself for an RLlib run directory)."""
@@ -295,6 +366,9 @@ def main(argv=None) -> int:
                         "(host:port of its head node, or auto); needs ray installed")
     p.add_argument("--actors", type=int, default=None,
                    help="with --ray: the number of actors (default: one per CPU of the cluster)")
+    p.add_argument("--seeds", type=int, nargs="+", default=None, metavar="S",
+                   help="training seeds: evaluate the model of each, --model naming them with {seed}; "
+                        "reports the IQM over the seeds and its stratified bootstrap interval")
     a = p.parse_args(argv)
     if a.episodes < 1:
         print("error: --episodes must be >= 1", file=sys.stderr)
@@ -327,6 +401,30 @@ def main(argv=None) -> int:
             print(f"error: unknown physics engine {e!r}; expected one of {', '.join(PHYSICS_DT)}", file=sys.stderr)
             return 2
     algo = a.algo
+    if a.seeds is not None:
+        pattern = str(a.model) if a.model is not None else ""
+        if "{seed}" not in pattern:
+            print("error: --seeds needs --model with {seed} in it (runs/name_s{seed}/model.zip)", file=sys.stderr)
+            return 2
+        if len(set(a.seeds)) != len(a.seeds):
+            print(f"error: --seeds {a.seeds} repeats a seed", file=sys.stderr)
+            return 2
+        paths = [Path(pattern.format(seed=s)) for s in a.seeds]
+        missing = [str(m) for m in paths if not m.exists()]
+        if missing:
+            print(f"error: no model at {', '.join(missing)}", file=sys.stderr)
+            return 2
+        algo = algo or algo_of(paths[0]) or "ppo"
+        try:
+            report = evaluate_seeds(a.env, pattern, a.seeds, algo, a.episodes, names, a.workers, a.out, physics=engines, ray=settings)
+        except ConnectionError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        print(format_table(report))
+        print(format_seeds(report))
+        if a.out:
+            print(f"report written to {a.out}")
+        return 0
     if a.model is not None:
         if not a.model.exists():
             print(f"error: model {a.model} not found", file=sys.stderr)
