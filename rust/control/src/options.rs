@@ -506,8 +506,10 @@ impl OptionRunner {
                 }
                 (OptionKind::Recover { com: target, release, .. }, phase) => {
                     let data = ctrl.data();
-                    let com_velocity = &data.com_jacobian * DVector::from_column_slice(v);
-                    let com_velocity = Vector3::new(com_velocity[0], com_velocity[1], com_velocity[2]);
+                    // c_dot = J_com v, column by column (no temporary vector).
+                    let com_velocity = data.com_jacobian.column_iter().zip(v).fold(Vector3::zeros(), |acc, (col, vj)| {
+                        acc + Vector3::new(col[0], col[1], col[2]) * *vj
+                    });
                     match phase {
                         OptionPhase::Approach => {
                             let capture = capture_point(&data.com, &com_velocity);
