@@ -49,9 +49,10 @@ class BraceEnv(ContactEnv):
     brings it back to standing. A table at hip height ahead was tried as a fourth
     surface and left out: falling forward, the chest lands on it before the hands.
 
-    **Status**: the baselines and a trained agent are not evaluated yet; the
-    capture-point rule reaches late (the capture point leaves the support some
-    0.3 s after the push), and whether a baseline solves the task is still open.
+    **Status**: no trained agent yet. On 30 held-out seeds (MuJoCo) never reaching
+    stands 0.33 of the episodes, the capture-point rules 0.07: they reach late (the
+    capture point leaves the support some 0.3 s after the push) and give up the CoM
+    task on the way (README, "Brace-v0, where it stands").
 
     **Actions** (``Discrete(13)``); invalid ones are masked by :meth:`action_masks`
     (and are a wait):
