@@ -55,10 +55,12 @@ FILTER_STATE = Path("env_runner") / "env_to_module_connector" / "ObservationsFil
 #: ``train_batch_size`` is per learner (there is one), ``hiddens`` the sizes of the
 #: policy's and value function's hidden layers, ``action_prior`` the initial logits
 #: of the action head (``None``: zero), ``normalize_obs`` a running mean/std filter of
-#: the environment's observation (RLlib's ``MeanStdFilter``; the mask is left as is).
+#: the environment's observation (the mask is left as is); ``use_kl_loss``,
+#: ``grad_clip`` and ``vf_loss_coeff`` as RLlib's (its defaults).
 DEFAULTS = dict(
     timesteps=20000, physics="rapier", lr=3e-4, gamma=0.98, lambda_=0.95, train_batch_size=512, minibatch_size=128,
     num_epochs=10, clip_param=0.2, entropy_coeff=0.01, hiddens=[64, 64], action_prior=None, normalize_obs=False,
+    use_kl_loss=True, grad_clip=None, vf_loss_coeff=1.0,
 )
 
 
@@ -136,7 +138,8 @@ def ppo_config(env_id: str, hp: dict, num_env_runners: int, seed: int):
         .training(
             lr=hp["lr"], gamma=hp["gamma"], lambda_=hp["lambda_"], train_batch_size_per_learner=hp["train_batch_size"],
             minibatch_size=hp["minibatch_size"], num_epochs=hp["num_epochs"], clip_param=hp["clip_param"],
-            entropy_coeff=hp["entropy_coeff"],
+            entropy_coeff=hp["entropy_coeff"], use_kl_loss=hp["use_kl_loss"], grad_clip=hp["grad_clip"],
+            vf_loss_coeff=hp["vf_loss_coeff"],
         )
         .rl_module(
             rl_module_spec=RLModuleSpec(
