@@ -55,7 +55,10 @@ class BraceEnv(ContactEnv):
     task on the way (README, "Brace-v0, where it stands").
 
     **Actions** (``Discrete(13)``); invalid ones are masked by :meth:`action_masks`
-    (and are a wait):
+    (and are a wait). One id per (wall, hands) pair rather than a ``MultiDiscrete``
+    (verb, wall, hands): the mask then says exactly which reaches are possible, where
+    independent masks per component would still let the agent sample invalid
+    combinations (a release with a wall, a reach to a wall that does not stand).
 
     =======  =====================================  ===================================
     id       action                                 valid when
