@@ -44,9 +44,10 @@ class BraceEnv(ContactEnv):
     (15-60 N s) and duration (0.15-0.3 s). Onsets fall on the decision grid, so a
     push starts with the step it is due in (the agent sees it one decision later).
     On the feet alone the robot takes about 35 N s forward and 45 N s sideways; a
-    reach at the first decision after a stronger push, toward the wall it falls to,
-    catches it (both hands ahead, the near hand to the side), and ``recover`` then
-    brings it back to standing. A table at hip height ahead was tried as a fourth
+    reach at the first decision after a stronger push, toward the wall it falls to
+    (both hands ahead, the near hand to the side), catches it in most cases, and
+    ``recover`` then brings it back to standing (the strongest pushes, above about
+    55 N s, still end in falls). A table at hip height ahead was tried as a fourth
     surface and left out: falling forward, the chest lands on it before the hands.
 
     **Status**: no trained agent yet. On 30 held-out seeds (MuJoCo) never reaching
