@@ -9,9 +9,9 @@ a robot is its URDF :class:`Model` plus its :class:`RobotProfile` (:mod:`contact
 
 from contactgym._core import ControlResult, Controller, Episode, GaussModel, Model, Renderer, RobotProfile, __version__
 from contactgym import hqp, robot, specs
-from contactgym.envs import ArmchairEnv, SwingEnv, WallReachEnv  # registers the environment ids
+from contactgym.envs import ArmchairEnv, BraceEnv, SwingEnv, WallReachEnv  # registers the environment ids
 
 __all__ = [
-    "ArmchairEnv", "ControlResult", "Controller", "Episode", "GaussModel", "Model", "Renderer", "RobotProfile", "SwingEnv",
+    "ArmchairEnv", "BraceEnv", "ControlResult", "Controller", "Episode", "GaussModel", "Model", "Renderer", "RobotProfile", "SwingEnv",
     "WallReachEnv", "__version__", "hqp", "robot", "specs",
 ]
