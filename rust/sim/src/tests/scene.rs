@@ -29,7 +29,7 @@ fn every_shipped_scene_loads_builds_and_samples_reproducibly() {
         assert!(w.surface_id("floor").is_some(), "{}: has a floor", path.display());
     }
     names.sort();
-    assert_eq!(names, ["armchair", "bar", "floor", "swing", "table", "wall_reach"]);
+    assert_eq!(names, ["armchair", "bar", "brace", "floor", "swing", "table", "wall_reach"]);
 }
 
 #[test]
