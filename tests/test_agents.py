@@ -254,10 +254,23 @@ def test_evaluation_over_training_seeds(tmp_path):
                             "--workers", "1", "--physics", "mujoco", "--out", str(out)]) == 0
     report = json.loads(out.read_text())
     assert list(report["agents"]) == ["ppo seed 0", "ppo seed 1", "never_reach"]
-    # Each seed's figures are those of its model evaluated alone.
-    alone = evaluation.evaluate("contactgym/WallReach-v0", tmp_path / "ppo_s1" / "model.zip", "ppo", 2, [], 1, None,
+    # Each seed's figures are those of its model evaluated alone, in a fresh process
+    # (the serial evaluations above ran in this one, one model after the other).
+    import subprocess
+
+    code = ("import json, sys; from pathlib import Path; from contactgym import evaluation\n"
+            f"r = evaluation.evaluate('contactgym/WallReach-v0', Path({str(tmp_path / 'ppo_s1' / 'model.zip')!r}), 'ppo', 2, [], 1, None, physics=['mujoco'])\n"
+            "print(json.dumps(r['agents']['ppo']['by_physics']['mujoco']))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    alone = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert report["agents"]["ppo seed 1"]["by_physics"]["mujoco"] == alone
+    # And in this process too: the worker state follows the model and the environment.
+    again = evaluation.evaluate("contactgym/WallReach-v0", tmp_path / "ppo_s1" / "model.zip", "ppo", 2, [], 1, None,
                                 physics=["mujoco"])
-    assert report["agents"]["ppo seed 1"]["by_physics"]["mujoco"] == alone["agents"]["ppo"]["by_physics"]["mujoco"]
+    assert again["agents"]["ppo"]["by_physics"]["mujoco"] == alone
+    evaluation.evaluate("contactgym/Brace-v0", None, None, 1, ["never_reach"], 1, None, physics=["mujoco"])
+    assert evaluation._W["envs"]["mujoco"].spec.id == "contactgym/Brace-v0"
     agg = report["training_seeds"]
     assert agg["seeds"] == [0, 1] and agg["algo"] == "ppo"
     rates = [report["agents"][f"ppo seed {s}"]["by_physics"]["mujoco"]["success_rate"] for s in (0, 1)]

@@ -143,7 +143,13 @@ _W: dict = {"policies": {}, "envs": {}}
 def _init_worker(env_id: str, model: str | None, algo: str | None) -> None:
     import contactgym  # noqa: F401
 
-    _W.update(env_id=env_id, model=model, algo=algo)
+    # A process may evaluate several models or environments in turn (workers=1, or
+    # evaluate_seeds): the policies are those of this model, the environments this id's.
+    if _W.get("env_id") != env_id:
+        for env in _W["envs"].values():
+            env.close()
+        _W["envs"] = {}
+    _W.update(env_id=env_id, model=model, algo=algo, policies={})
 
 
 def _env(physics: str):
