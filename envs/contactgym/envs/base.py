@@ -301,6 +301,12 @@ class ContactEnv(gym.Env):
             raise ValueError(f"action {a} is out of range [0, {self.action_space.n})")
         return a
 
+    def _run_decision(self) -> int:
+        """Runs one decision's ticks; returns the contacts the hands made in them."""
+        before = sum(self._hands[h]["touches"] for h in HANDS)
+        self._run(self.ticks_per_decision)
+        return sum(self._hands[h]["touches"] for h in HANDS) - before
+
     def _run(self, n_ticks: int, chunk: int | None = None, before_chunk=None) -> dict:
         """Runs ``n_ticks`` ticks (in chunks, calling ``before_chunk(t)`` before each),
         gathers the step's touches and diagnostics into ``self._last``."""

@@ -277,9 +277,7 @@ class BraceEnv(ContactEnv):
             ang = math.radians(p["angle"])
             self._episode.push("chest", [p["force"] * math.cos(ang), p["force"] * math.sin(ang), 0.0], duration=p["duration"])
             self._next_push += 1
-        before = sum(self._hands[h]["touches"] for h in HANDS)
-        self._run(self.ticks_per_decision)
-        made = sum(self._hands[h]["touches"] for h in HANDS) - before
+        made = self._run_decision()
         self._contacts_made += made
 
         f = self._features()

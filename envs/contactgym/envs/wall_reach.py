@@ -144,9 +144,7 @@ class WallReachEnv(ContactEnv):
         if a == 4:
             for h in HANDS:
                 self._release(h)
-        before = sum(self._hands[h]["touches"] for h in HANDS)
-        self._run(self.ticks_per_decision)
-        made = sum(self._hands[h]["touches"] for h in HANDS) - before
+        made = self._run_decision()
         self._contacts_made += made
 
         f = self._features()
