@@ -15,6 +15,9 @@ contactgym/WallReach-v0:
 contactgym/Swing-v0:
   n_envs: 2
   n_timesteps: 20000
+  # MuJoCo, as the WallReach main job (README, "Swing-v0 and Armchair-v0").
+  env_kwargs: {physics: mujoco}
+  normalize: {norm_obs: true, norm_reward: false}
   policy: MlpPolicy
   n_steps: 256
   batch_size: 128
@@ -23,6 +26,8 @@ contactgym/Swing-v0:
 contactgym/Armchair-v0:
   n_envs: 2
   n_timesteps: 20000
+  env_kwargs: {physics: mujoco}
+  normalize: {norm_obs: true, norm_reward: false}
   policy: MlpPolicy
   n_steps: 256
   batch_size: 128

@@ -19,6 +19,21 @@ direction of the fall), with both hands ahead and the near hand to the sides:
   polygon with the hands free, and recovers after 0.5 s of calm (CoM speed below
   5 cm/s) with the hands in contact.
 
+``contactgym/Armchair-v0`` (:data:`ARMCHAIR_BASELINES`):
+
+* ``greedy``: each sub-goal as soon as the mask allows it (grasp left, grasp
+  right, lower), what a new user tries first;
+* ``grasp_then_lower``: grasps both armrests at once and lowers the pelvis once
+  both hands hold.
+
+``contactgym/Swing-v0`` (:data:`SWING_BASELINES`):
+
+* ``no_contact``: never adds the hand contact;
+* ``contact_at_start``: adds it at the first decision;
+* ``zmp_saturation``: adds it when the ZMP comes within ``margin`` of the support
+  square's front or back edge (the paper's reason for the contact: it widens the
+  support when the ZMP saturates).
+
 Each policy is a callable ``policy(obs, env) -> action`` (``env`` the
 unwrapped environment, for the action mask) with a ``reset()`` method;
 :func:`for_env` gives an environment's set.
@@ -28,25 +43,36 @@ from __future__ import annotations
 
 import numpy as np
 
+from contactgym.envs.armchair import ArmchairEnv
 from contactgym.envs.brace import SLOT_SIZE, SURFACES, BraceEnv
+from contactgym.envs.swing import SwingEnv
 
 WAIT, REACH_LEFT, REACH_RIGHT, REACH_BOTH, RELEASE = range(5)
 #: Observation index of the capture point's signed distance to the support polygon.
 CP_MARGIN = 9
 
 
-class NeverReach:
-    name = "never_reach"
+class _Stateless:
+    """A policy with nothing to reset between episodes."""
 
     def reset(self) -> None:
         pass
 
+
+class _Constant(_Stateless):
+    """Always ``action``."""
+
+    action: int
+
     def __call__(self, obs: np.ndarray, env) -> int:
-        return WAIT
+        return self.action
 
 
-class ReachImmediately:
-    name = "reach_immediately"
+class _AtFirstDecision:
+    """``action`` at the first decision of an episode, ``then`` afterwards."""
+
+    action: int
+    then: int
 
     def reset(self) -> None:
         self._done = False
@@ -54,8 +80,18 @@ class ReachImmediately:
     def __call__(self, obs: np.ndarray, env) -> int:
         if not self._done:
             self._done = True
-            return REACH_BOTH
-        return WAIT
+            return self.action
+        return self.then
+
+
+class NeverReach(_Constant):
+    name = "never_reach"
+    action = WAIT
+
+
+class ReachImmediately(_AtFirstDecision):
+    name = "reach_immediately"
+    action, then = REACH_BOTH, WAIT
 
 
 class CapturePoint:
@@ -172,12 +208,96 @@ class BraceCapturePoint(_BraceReach):
 
 
 BRACE_BASELINES = {p.name: p for p in (BraceNeverReach, BraceAndHold, BraceCapturePoint)}
-#: The scripted policies of each environment id (others have none).
-ENV_BASELINES = {"contactgym/WallReach-v0": BASELINES, "contactgym/Brace-v0": BRACE_BASELINES}
+
+
+# ---------------------------------------------------------------- Armchair-v0
+#: Armchair-v0's actions.
+ARM_WAIT, GRASP_LEFT, GRASP_RIGHT, LOWER = range(len(ArmchairEnv.ACTIONS))
+#: Observation value of a hand phase "contact" (``PHASES["contact"] / 3``).
+IN_CONTACT = 1.0
+
+
+def _holding(obs: np.ndarray) -> np.ndarray:
+    """Whether each hand (left, right) is in contact, from the observation's phases."""
+    return np.asarray(obs[HAND_PHASES]) > IN_CONTACT - 1e-3
+
+
+class ArmchairGreedy(_Stateless):
+    """Each sub-goal as soon as the mask allows it: grasp left, grasp right, lower."""
+
+    name = "greedy"
+
+    def __call__(self, obs: np.ndarray, env) -> int:
+        mask = env.action_masks()
+        return next((a for a in (GRASP_LEFT, GRASP_RIGHT, LOWER) if mask[a]), ARM_WAIT)
+
+
+class GraspThenLower(_Stateless):
+    """Grasps both armrests (one per decision), then lowers once both hands hold."""
+
+    name = "grasp_then_lower"
+
+    def __call__(self, obs: np.ndarray, env) -> int:
+        mask = env.action_masks()
+        for a in (GRASP_LEFT, GRASP_RIGHT):
+            if mask[a]:
+                return a
+        if _holding(obs).all() and mask[LOWER]:
+            return LOWER
+        return ARM_WAIT
+
+
+ARMCHAIR_BASELINES = {p.name: p for p in (ArmchairGreedy, GraspThenLower)}
+
+
+# ---------------------------------------------------------------- Swing-v0
+#: Swing-v0's actions.
+NO_CHANGE, ADD_HAND, RELEASE_HAND = range(len(SwingEnv.ACTIONS))
+#: Observation entries of the ZMP (x, y) relative to the support's centre.
+ZMP = slice(10, 12)
+
+
+class NoContact(_Constant):
+    name = "no_contact"
+    action = NO_CHANGE
+
+
+class ContactAtStart(_AtFirstDecision):
+    name = "contact_at_start"
+    action, then = ADD_HAND, NO_CHANGE
+
+
+class ZmpSaturation:
+    """Adds the hand contact once the ZMP comes within ``margin`` (m) of the
+    support square's front or back edge (half-size ``SwingEnv.support_size / 2``)."""
+
+    name = "zmp_saturation"
+
+    def __init__(self, margin: float = 0.004):
+        self.margin = margin
+
+    def reset(self) -> None:
+        self._done = False
+
+    def __call__(self, obs: np.ndarray, env) -> int:
+        if not self._done and abs(float(obs[ZMP][0])) > SwingEnv.support_size / 2 - self.margin:
+            self._done = True
+            return ADD_HAND
+        return NO_CHANGE
+
+
+SWING_BASELINES = {p.name: p for p in (NoContact, ContactAtStart, ZmpSaturation)}
+#: The scripted policies of each environment id.
+ENV_BASELINES = {
+    "contactgym/WallReach-v0": BASELINES,
+    "contactgym/Brace-v0": BRACE_BASELINES,
+    "contactgym/Armchair-v0": ARMCHAIR_BASELINES,
+    "contactgym/Swing-v0": SWING_BASELINES,
+}
 
 
 def for_env(env_id: str) -> dict:
-    """The baselines of ``env_id``: name -> class (empty for an environment without any)."""
+    """The baselines of ``env_id``: name -> class (empty for an unknown id)."""
     return ENV_BASELINES.get(env_id, {})
 
 

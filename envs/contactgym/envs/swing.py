@@ -66,7 +66,8 @@ class SwingEnv(ContactEnv):
 
     **Reward** per step: ``-20 * mean |head error|`` (m, sampled every 20 ms),
     ``-0.05`` while the hand is in contact, ``-10`` on a fall (terminated).
-    **Truncated**: the time limit (8 s = 80 steps at 10 Hz).
+    **Truncated**: the time limit (8 s = 80 steps at 10 Hz). ``info["success"]``:
+    the time limit reached without a fall.
 
     **Reset options**: ``frequency`` (Hz), ``amplitude`` (m), ``table_x`` (m),
     ``table_height`` (m), and ``swing_start`` (s, default 0: the head holds ``x_c``
@@ -118,7 +119,7 @@ class SwingEnv(ContactEnv):
         self._hands["right"]["target"] = self._table_point()
         self._errors: list[float] = []
         f = self._features()
-        return self._observe(f), self._info(f, head_error=0.0, fall=None, params=dict(self.params))
+        return self._observe(f), self._info(f, head_error=0.0, fall=None, success=False, params=dict(self.params))
 
     def _centre_com(self) -> None:
         """Moves the CoM above the ankles' midpoint (the squares' centre) with the
@@ -186,5 +187,6 @@ class SwingEnv(ContactEnv):
         if fall is not None:
             reward -= 10.0
             self._needs_reset = True
-        info = self._info(f, head_error=err, fall=fall, params=dict(self.params))
+        success = fall is None and self.time >= self.time_limit - 1e-9
+        info = self._info(f, head_error=err, fall=fall, success=success, params=dict(self.params))
         return self._observe(f), float(reward), fall is not None, False, info
