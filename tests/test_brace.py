@@ -34,7 +34,8 @@ def test_draws_follow_the_scene_file():
         assert onsets == sorted(onsets) and 0.5 <= onsets[0] <= 1.5
         assert all(abs(t * 10 - round(t * 10)) < 1e-9 for t in onsets), "onsets on the decision grid"
         for p in pushes:
-            assert min(abs(p["angle"] - a) for a in BraceEnv.PUSH_SECTORS) <= 20 and 0.15 <= p["duration"] <= 0.3
+            toward = [a for w, a in zip(SURFACES, BraceEnv.PUSH_SECTORS) if w in standing]
+            assert min(abs(p["angle"] - a) for a in toward) <= 20 and 0.15 <= p["duration"] <= 0.3, "toward a standing wall"
             assert 15 - 1e-9 <= p["force"] * p["duration"] <= 60 + 1e-9
         # The observation marks the standing surfaces only.
         obs = env._observe(env._features())

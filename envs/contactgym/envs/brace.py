@@ -39,8 +39,9 @@ class BraceEnv(ContactEnv):
     0.7-1.0 m away; to the left and to the right, 0.5-0.8 m away; each turned by up
     to 10 degrees), ``surfaces`` (2 or 3) stand, chosen at random. Pushes at the
     chest: ``pushes`` (3-5) of them, the first at ``first_push`` (0.5-1.5 s), the
-    next ones 2-3.2 s apart, each in its own direction (forward, to the left or to
-    the right, turned by up to 20 degrees: nothing stands behind the robot), impulse
+    next ones 2-3.2 s apart, each in its own direction (toward one of the standing
+    walls, ahead, to the left or to the right, turned by up to 20 degrees: a strong
+    push toward a missing wall is a fall that no decision avoids), impulse
     (15-60 N s) and duration (0.15-0.3 s). Onsets fall on the decision grid, so a
     push starts with the step it is due in (the agent sees it one decision later).
     On the feet alone the robot takes about 35 N s forward and 45 N s sideways; a
@@ -50,10 +51,11 @@ class BraceEnv(ContactEnv):
     55 N s, still end in falls). A table at hip height ahead was tried as a fourth
     surface and left out: falling forward, the chest lands on it before the hands.
 
-    **Status**: no trained agent yet. On 30 held-out seeds (MuJoCo) never reaching
-    stands 0.33 of the episodes, the capture-point rules 0.07: they reach late (the
-    capture point leaves the support some 0.3 s after the push) and give up the CoM
-    task on the way (README, "Brace-v0, where it stands").
+    **Status**: no trained agent yet. On the 100 held-out seeds (MuJoCo) never
+    reaching stands 0.49 of the episodes, brace-and-hold 0.09 and the capture-point
+    rule 0.12: they reach late (the capture point leaves the support some 0.3 s
+    after the push) and give up the CoM task on the way (README, "Brace-v0, where
+    it stands").
 
     **Actions** (``Discrete(13)``); invalid ones are masked by :meth:`action_masks`
     (and are a wait). One id per (wall, hands) pair rather than a ``MultiDiscrete``
@@ -127,8 +129,9 @@ class BraceEnv(ContactEnv):
     #: Per-push draws: name -> the range's key in the scene file.
     PUSH_RANGES = {"gap": "episode.push_gap", "jitter": "episode.push_jitter", "impulse": "episode.push_impulse",
                    "duration": "episode.push_duration"}
-    #: Directions of the pushes (deg from +x, the direction of the force), one drawn
-    #: per push, then turned by its ``jitter``: ahead, to the left, to the right.
+    #: Directions of the pushes (deg from +x, the direction of the force), one per
+    #: surface slot: ahead, to the left, to the right. Each push is drawn toward one of
+    #: the standing walls, then turned by its ``jitter``.
     PUSH_SECTORS = (0.0, 90.0, -90.0)
     OBS_SIZE = 33 + SLOT_SIZE * len(SURFACES)
     # A catch on a wall as in WallReach (see there): the reach's height, gain, approach,
@@ -165,7 +168,8 @@ class BraceEnv(ContactEnv):
         onset = self.params["first_push"]
         for k in range(int(self.params["pushes"])):
             draw = {name: float(rng.uniform(*r)) for name, r in self._push_ranges.items()}
-            angle = self.PUSH_SECTORS[int(rng.integers(len(self.PUSH_SECTORS)))] + draw["jitter"]
+            sectors = [self.PUSH_SECTORS[SURFACES.index(w)] for w in self.standing]
+            angle = sectors[int(rng.integers(len(sectors)))] + draw["jitter"]
             if k > 0:
                 onset += draw["gap"]
             t = round(onset * self.decision_hz) / self.decision_hz
