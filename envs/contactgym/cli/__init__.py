@@ -13,7 +13,9 @@ One module per subcommand, each with ``add_parser(sub)`` (its options) and
 * ``contactgym soak ...``: random valid actions on every environment, invariants
   asserted (:mod:`contactgym.cli.soak`);
 * ``contactgym longrun ...``: hours of standing under small pushes, drift bounds
-  asserted (:mod:`contactgym.cli.longrun`).
+  asserted (:mod:`contactgym.cli.longrun`);
+* ``contactgym curves ...``: learning curves of training runs over their seeds
+  (:mod:`contactgym.cli.curves`).
 
 A :class:`~contactgym.cli._common.CliError` is printed as one line on stderr,
 exit status 2.
@@ -26,12 +28,12 @@ import sys
 from typing import Sequence
 
 import contactgym
-from contactgym.cli import bench, demo, info, longrun, report, soak
+from contactgym.cli import bench, curves, demo, info, longrun, report, soak
 from contactgym.cli import eval as eval_
 from contactgym.cli._common import CliError
 
 #: The subcommands, in the order ``contactgym --help`` lists them.
-COMMANDS = (info, bench, eval_, demo, report, soak, longrun)
+COMMANDS = (info, bench, eval_, demo, report, soak, longrun, curves)
 
 
 def build_parser() -> argparse.ArgumentParser:
