@@ -292,3 +292,13 @@ def test_rllib_trains_on_the_cluster_and_its_policy_evaluates(cluster, tmp_path)
         a = policy(obs, env.unwrapped)
         assert env.unwrapped.action_masks()[a]
         obs, *_ = env.step(a)
+
+
+def test_rllib_waits_for_every_sample_fragment():
+    """PPO's sampling has no timeout: with RLlib's default (60 s) a fragment that
+    takes longer (hard-tick episodes on a loaded machine) is thrown away when it
+    arrives, and a training whose fragments are all that slow samples nothing."""
+    pytest.importorskip("ray.rllib", reason="RLlib is not installed (pip install 'ray[rllib]')")
+    from contactgym import rllib
+
+    assert rllib.ppo_config(ENV_ID, rllib.hyperparams(), 2, 0).sample_timeout_s is None

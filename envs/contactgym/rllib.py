@@ -127,7 +127,12 @@ def ppo_config(env_id: str, hp: dict, num_env_runners: int, seed: int):
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
     env_config = {"physics": hp["physics"]} if hp.get("physics") else {}
-    runners = dict(num_env_runners=num_env_runners, num_envs_per_env_runner=1, num_cpus_per_env_runner=1)
+    # sample_timeout_s=None: PPO waits for every env runner's fragment. RLlib's default
+    # (60 s) discards a fragment that takes longer, and a fragment of hard-tick
+    # episodes on a loaded machine does: seed 2 of WallReach on rapier sampled nothing
+    # for 12 minutes, each fragment thrown away when it arrived.
+    runners = dict(num_env_runners=num_env_runners, num_envs_per_env_runner=1, num_cpus_per_env_runner=1,
+                   sample_timeout_s=None)
     if hp["normalize_obs"]:
         runners["env_to_module_connector"] = _observation_filter
     return (
