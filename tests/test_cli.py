@@ -166,9 +166,10 @@ def test_report_runs_end_to_end(tmp_path):
     proc = cli("report", "--quick", "--out", str(tmp_path))
     assert "report written" in proc.stdout
     text = (tmp_path / "report.md").read_text()
-    for section in ("## A. Swing", "## B. Armchair", "## C. Reach the wall", "## D. The multi-contact motions of Bouyarmane & Kheddar"):
+    for section in ("## A. Swing", "## B. Armchair", "## C. Reach the wall", "## D. The multi-contact motions of Bouyarmane & Kheddar",
+                    "### D, on the hands: feet off the floor"):
         assert section in text
-    for fig in ("a_zmp.png", "a_tick_time.png", "b_armchair.png", "c_wall.png", "d_multicontact.png", "d_forces.png"):
+    for fig in ("a_zmp.png", "a_tick_time.png", "b_armchair.png", "c_wall.png", "d_multicontact.png", "d_forces.png", "d_bars.png"):
         assert (tmp_path / fig).stat().st_size > 10_000 and fig in text
     # Experiment C's qualitative result, which does reproduce: the CoM leaves the
     # feet's support in both runs; without the hands the robot falls, with both

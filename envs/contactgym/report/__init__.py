@@ -20,7 +20,9 @@ paper's.
   the eq. 37 controller (``Episode(formulation="gauss")``, control 2 ms, physics
   1 ms, not through an environment), single and double support on the feet, then
   stances on the feet and one or two hands on supports. Figure: CoM, vertical
-  forces and sole heights against time with the stance phases.
+  forces and sole heights against time with the stance phases. Then, on the same
+  supports, the robot on its two hands with the feet off the floor, and the move
+  toward one hand that would free the other (:mod:`contactgym.report.bars`).
 
 Each experiment (A-C) runs through the same environments as the agents (control
 10 ms, physics 5 ms; see :mod:`contactgym.envs.base`), so its numbers are the
@@ -37,13 +39,14 @@ import numpy as np
 
 from contactgym.report._common import PAPER, _fmt
 from contactgym.report.armchair import armchair_lines, plot_armchair, run_armchair
+from contactgym.report.bars import bars_checks, bars_lines, plot_bars, run_bars, side_shift_evidence
 from contactgym.report.multicontact import multicontact_checks, multicontact_lines, plot_multicontact, run_multicontact
 from contactgym.report.swing import back_saturation_evidence, SATURATION_TOL, SWING_LEAD, SWING_TRANSIENT, feet_zmp, plot_swing, run_swing, run_swing_case, saturation_share
 from contactgym.report.wall import plot_wall, run_wall
 
 __all__ = [
-    "armchair_lines", "feet_zmp", "multicontact_checks", "multicontact_lines", "run_armchair", "run_multicontact",
-    "run_report", "run_swing", "run_swing_case", "run_wall", "saturation_share",
+    "armchair_lines", "bars_checks", "bars_lines", "feet_zmp", "multicontact_checks", "multicontact_lines", "run_armchair", "run_bars", "run_multicontact",
+    "run_report", "run_swing", "run_swing_case", "run_wall", "saturation_share", "side_shift_evidence",
 ]
 
 
@@ -57,6 +60,7 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
     wall = run_wall(2.0 if quick else 4.0)
     chair = run_armchair(6.0 if quick else 8.0)
     multi = run_multicontact(quick)
+    bars = run_bars()
     figs = plot_swing(swing, out_dir) + plot_wall(wall, out_dir) + plot_armchair(chair, out_dir)
     ticks = np.concatenate([r["tick_us"] for r in swing.values()])
     lines = [
@@ -131,5 +135,7 @@ def run_report(out_dir: Path, quick: bool = False) -> dict:
     lines += ["", "![wall](c_wall.png)", ""]
     lines += multicontact_lines(multi)
     figs += plot_multicontact(multi, out_dir)
+    lines += bars_lines(bars)
+    figs += plot_bars(bars, out_dir)
     (out_dir / "report.md").write_text("\n".join(lines))
-    return dict(swing=swing, wall=wall, armchair=chair, multicontact=multi, figures=figs)
+    return dict(swing=swing, wall=wall, armchair=chair, multicontact=multi, bars=bars, figures=figs)

@@ -82,7 +82,7 @@ def _mc_plan(quick: bool) -> list:
     return plan
 
 
-class _MultiContact:
+class ScriptedStances:
     """The scripted run of section D on an ``Episode`` with the eq. 37 controller."""
 
     def __init__(self):
@@ -104,11 +104,18 @@ class _MultiContact:
         self.com_from = self.com0.copy()
         self.com_goal = self.com0.copy()
         self.base: dict = {}  # limb -> its frame's placement when lifted
+        self.carried: dict = {}  # lifted foot -> its reference when a CoM move starts
 
     def _com_point(self, where: str) -> np.ndarray:
-        """The CoM target: the start, or above the centre of a sole contact."""
+        """The CoM target at its starting height: the start (``"centre"``), above the
+        centre of a sole contact (``"left"``, ``"right"``), of the hands' contact points
+        (``"hands"``) or of one of them (``"left hand"``, ``"right hand"``)."""
         if where == "centre":
             return self.com0.copy()
+        if where.endswith("hand") or where == "hands":
+            sides = HANDS if where == "hands" else (where.split()[0],)
+            p = np.mean([self._hand_point(side) for side in sides], axis=0)
+            return np.array([p[0], p[1], self.com0[2]])
         p = self.sole[where][1]
         return np.array([p[0] + self.limbs.foot_offset[0], p[1], self.com0[2]])
 
@@ -117,11 +124,19 @@ class _MultiContact:
         ctrl, kind, limbs = self.ep.controller, action[0], self.limbs
         if kind == "com_to":
             self.com_from, self.com_goal = self.com_goal, self._com_point(action[1])
+            # Off the floor, the lifted feet move with the CoM.
+            self.carried = {
+                limb: (R, p + np.array([0.0, 0.0, MC_LIFT]))
+                for limb, (R, p) in self.base.items() if f"{limb} swing" in ctrl.task_names and limb.endswith("foot")
+            }
         elif kind == "lift":
-            frame, contact = self.mc_limbs[action[1]]
-            ctrl.remove_contact(contact)
-            self.base[action[1]] = R, p = self.model.frame_placement(self.ep.q, frame)
-            ctrl.add_task(PoseTask(f"{action[1]} swing", frame, p, rotation=R, priority=20, kp=100.0))
+            for limb in action[1:]:
+                frame, contact = self.mc_limbs[limb]
+                ctrl.remove_contact(contact)
+                self.base[limb] = R, p = self.model.frame_placement(self.ep.q, frame)
+                ctrl.add_task(PoseTask(f"{limb} swing", frame, p, rotation=R, priority=20, kp=100.0))
+        elif kind == "remove":
+            ctrl.remove_task(action[1])
         elif kind == "put_down":
             frame, contact = self.mc_limbs[action[1]]
             ctrl.remove_task(f"{action[1]} swing")
@@ -163,13 +178,17 @@ class _MultiContact:
         """References at the phase's progress ``s`` in [0, 1]."""
         kind = action[0]
         if kind == "com_to":
-            self.ep.controller.set_task_reference("com", target=self.com_from + _smooth(s) * (self.com_goal - self.com_from))
+            shift = _smooth(s) * (self.com_goal - self.com_from)
+            self.ep.controller.set_task_reference("com", target=self.com_from + shift)
+            for limb, (R, p) in self.carried.items():
+                self.ep.controller.set_task_reference(f"{limb} swing", target=p + shift, rotation=R)
         elif kind in ("lift", "lower"):
-            R, p = self.base[action[1]]
             # Lowered to MC_SINK below where it was lifted from, so that it touches before
             # its contact is put back (the pose task lags its reference).
             h = MC_LIFT * _smooth(s) if kind == "lift" else MC_LIFT - (MC_LIFT + MC_SINK) * _smooth(s)
-            self.ep.controller.set_task_reference(f"{action[1]} swing", target=p + np.array([0.0, 0.0, h]), rotation=R)
+            for limb in action[1:]:
+                R, p = self.base[limb]
+                self.ep.controller.set_task_reference(f"{limb} swing", target=p + np.array([0.0, 0.0, h]), rotation=R)
         elif kind == "raise":
             # Straight up to MC_APPROACH above the top, then forward over the contact point
             # (a straight line would catch the fingers on the support's near edge).
@@ -193,6 +212,31 @@ class _MultiContact:
         return (self.ep.time, *self.model.com(q), *feet, *hands, *heights)
 
 
+def play(mc: ScriptedStances, plan: list, on_chunk=None) -> tuple[list, list]:
+    """Plays ``plan`` ((label, duration s, action) phases) on ``mc``'s episode until
+    it ends or the episode stops running: references updated every MC_CHUNK ticks,
+    ``mc.sample()`` taken after each chunk (and ``on_chunk(mc)`` called). Returns the
+    samples and the phases played, (label, start, end, the controller's contacts at
+    the end)."""
+    rows, phases = [], []
+    for label, duration, action in plan:
+        t0 = mc.ep.time
+        mc.start(action)
+        n = int(round(duration / mc.ep.control_dt))
+        for k in range(0, n, MC_CHUNK):
+            mc.update(action, (k + MC_CHUNK) / n)
+            mc.ep.step(min(MC_CHUNK, n - k))
+            rows.append(mc.sample())
+            if on_chunk is not None:
+                on_chunk(mc)
+            if mc.ep.status != "running":
+                break
+        phases.append((label, t0, mc.ep.time, sorted(mc.ep.controller.contact_names)))
+        if mc.ep.status != "running":
+            break
+    return rows, phases
+
+
 def run_multicontact(quick: bool = False) -> dict:
     """Section D: the stances of :func:`_mc_plan` with the eq. 37 controller
     (Bouyarmane & Kheddar, quaternion chart; ``Episode(formulation="gauss")``),
@@ -201,22 +245,9 @@ def run_multicontact(quick: bool = False) -> dict:
     phases with the controller's contacts at their end; per tick the
     largest torque / acceleration difference to the tangent controller solved on
     the same state, and the eq. 37 tick times."""
-    mc = _MultiContact()
-    rows, phases = [], []
+    mc = ScriptedStances()
     wall = time.perf_counter()
-    for label, duration, action in _mc_plan(quick):
-        t0 = mc.ep.time
-        mc.start(action)
-        n = int(round(duration / mc.ep.control_dt))
-        for k in range(0, n, MC_CHUNK):
-            mc.update(action, (k + MC_CHUNK) / n)
-            mc.ep.step(min(MC_CHUNK, n - k))
-            rows.append(mc.sample())
-            if mc.ep.status != "running":
-                break
-        phases.append((label, t0, mc.ep.time, sorted(mc.ep.controller.contact_names)))
-        if mc.ep.status != "running":
-            break
+    rows, phases = play(mc, _mc_plan(quick))
     rec = mc.ep.records()
     forces, names = controller_forces(rec)
     return dict(
@@ -409,8 +440,7 @@ def multicontact_lines(res: dict) -> list[str]:
         "its p99 comes from the ticks with many active-set changes).",
         "",
         "The hands: the paper's handstand is not attempted (getting onto the hands takes a kick-up these",
-        "scripted tasks do not do; whether this humanoid's limits, 30 N m wrists and 80 N m elbows for 58 kg,",
-        "would hold one was not checked). The stances on the hands are taken with the feet down, the grippers",
+        "scripted tasks do not do). The stances below are taken with the feet down, the grippers",
         f"on two supports {MC_TOP:.2f} m high ahead of the hands (the closest multi-contact stance with hands). The hands",
         "are first raised above the supports by a position task (a straight reach catches the fingers on the",
         "supports' edge), then put on them by reach options (contact at the touch); each hand is then lifted",
@@ -424,7 +454,8 @@ def multicontact_lines(res: dict) -> list[str]:
         "Not achieved: " + (", ".join(c["label"] for c in checks if not c["ok"]) or "none") + ". (A stance on the",
         f"hands is achieved when each supporting pad is within {100 * MC_ON_TOP:.0f} cm of its top and carries 10 N or more",
         f"on average over the stance's last {MC_HOLD_WINDOW:g} s, and a free pad is {100 * MC_OFF:.0f} cm above its top carrying none;",
-        "a put-down when the limb carries 10 N or more, a hand's pad on its top.)",
+        "a put-down when the limb carries 10 N or more, a hand's pad on its top.) The stance on the hands alone,",
+        "feet off the floor, is the next subsection.",
         "",
         "![multi-contact](d_multicontact.png)",
         "",
