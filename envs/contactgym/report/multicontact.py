@@ -436,8 +436,8 @@ def multicontact_lines(res: dict) -> list[str]:
         "(one per formulation, each warm-started on its own history) then return different contact forces.",
         "",
         f"eq. 37 controller tick: median {np.median(tick) / 1000:.3f} ms, p99 {np.percentile(tick, 99) / 1000:.2f} ms "
-        "(the paper: about 7 ms per 1 ms step on a 3 GHz Pentium IV; ours allocates its matrices every tick;",
-        "its p99 comes from the ticks with many active-set changes).",
+        "(the paper: about 7 ms per 1 ms step on a 3 GHz Pentium IV; ours allocates nothing in the tick,",
+        "`rust/control/tests/no_alloc_gauss.rs`; its p99 comes from the ticks with many active-set changes).",
         "",
         "The hands: the paper's handstand is not attempted (getting onto the hands takes a kick-up these",
         "scripted tasks do not do). The stances below are taken with the feet down, the grippers",
