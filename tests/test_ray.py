@@ -302,3 +302,41 @@ def test_rllib_waits_for_every_sample_fragment():
     from contactgym import rllib
 
     assert rllib.ppo_config(ENV_ID, rllib.hyperparams(), 2, 0).sample_timeout_s is None
+
+
+def test_rllib_module_starts_from_the_action_prior():
+    """``PriorMaskingModule``: the action head's bias is the prior; with
+    ``action_head_gain`` (0.01, SB3's policy head) its weights are orthogonal and so
+    small that the first policy is the prior in every state (logits within 0.05 of
+    it at 200 random normalised observations), where RLlib's initialisation moves
+    them by tenths; a prior of the wrong length is refused."""
+    pytest.importorskip("ray.rllib", reason="RLlib is not installed (pip install 'ray[rllib]')")
+    import gymnasium as gym
+    import numpy as np
+    import torch
+
+    from contactgym.rllib_module import PriorMaskingModule
+
+    n_obs, prior = 40, [3.0, -1.0, -1.0, 1.5, -3.0]
+    obs_space = gym.spaces.Dict({"observations": gym.spaces.Box(-10.0, 10.0, (n_obs,), np.float32),
+                                 "action_mask": gym.spaces.MultiDiscrete([2] * len(prior))})
+    act_space = gym.spaces.Discrete(len(prior))
+
+    def logits(gain):
+        torch.manual_seed(0)
+        config = {"fcnet_hiddens": [64, 64], "head_fcnet_hiddens": [], "action_prior": prior, "action_head_gain": gain}
+        module = PriorMaskingModule(observation_space=obs_space, action_space=act_space, model_config=config)
+        head = module.pi.net.mlp[-1]
+        assert torch.equal(head.bias, torch.tensor(prior, dtype=head.bias.dtype))
+        x = torch.as_tensor(np.random.default_rng(1).standard_normal((200, n_obs)), dtype=torch.float32)
+        with torch.no_grad():
+            return module.pi(module.encoder({"obs": x})["encoder_out"]["actor"]).numpy(), head.weight.detach().numpy()
+
+    small, w = logits(0.01)
+    assert np.abs(small - prior).max() < 0.05
+    assert np.allclose(w @ w.T, 1e-4 * np.eye(len(prior)), atol=1e-9)  # orthogonal rows, gain 0.01
+    default, _ = logits(None)
+    assert np.abs(default - prior).max() > 0.1
+    config = {"fcnet_hiddens": [64, 64], "head_fcnet_hiddens": [], "action_prior": prior[:3]}
+    with pytest.raises(ValueError, match="action_prior has 3 logits"):
+        PriorMaskingModule(observation_space=obs_space, action_space=act_space, model_config=config)

@@ -60,7 +60,7 @@ FILTER_STATE = Path("env_runner") / "env_to_module_connector" / "ObservationsFil
 DEFAULTS = dict(
     timesteps=20000, physics="rapier", lr=3e-4, gamma=0.98, lambda_=0.95, train_batch_size=512, minibatch_size=128,
     num_epochs=10, clip_param=0.2, entropy_coeff=0.01, hiddens=[64, 64], action_prior=None, normalize_obs=False,
-    use_kl_loss=True, grad_clip=None, vf_loss_coeff=1.0,
+    use_kl_loss=True, grad_clip=None, vf_loss_coeff=1.0, action_head_gain=None,
 )
 
 
@@ -149,7 +149,8 @@ def ppo_config(env_id: str, hp: dict, num_env_runners: int, seed: int):
         .rl_module(
             rl_module_spec=RLModuleSpec(
                 module_class=_module_class(),
-                model_config={"fcnet_hiddens": list(hp["hiddens"]), "head_fcnet_hiddens": [], "action_prior": hp["action_prior"]},
+                model_config={"fcnet_hiddens": list(hp["hiddens"]), "head_fcnet_hiddens": [], "action_prior": hp["action_prior"],
+                              "action_head_gain": hp["action_head_gain"]},
             )
         )
         .debugging(seed=seed)

@@ -14,16 +14,25 @@ from ray.rllib.utils.filter import MeanStdFilter as _MeanStdFilter
 class PriorMaskingModule(ActionMaskingTorchRLModule):
     """RLlib's action-masking PPO module whose action head starts with the bias
     ``model_config["action_prior"]`` (logits, one per action; absent or ``None``:
-    zero, as RLlib's), the prior of the SB3 agent's ``PriorMlpPolicy``."""
+    zero, as RLlib's), the prior of the SB3 agent's ``PriorMlpPolicy``.
+
+    ``model_config["action_head_gain"]``: the head's weights start orthogonal with
+    this gain, as SB3's policy head (gain 0.01), so that the first policy is the
+    prior in every state; ``None`` keeps RLlib's initialisation (PyTorch's
+    ``Linear``: uniform in +-1/sqrt(64) with 64 hidden units, logits that move by
+    a few tenths from state to state)."""
 
     def setup(self):
         super().setup()
-        prior = self.model_config.get("action_prior") if isinstance(self.model_config, dict) else None
-        if prior is not None:
-            last = self.pi.net.mlp[-1]
-            if tuple(last.bias.shape) != (len(prior),):
-                raise ValueError(f"action_prior has {len(prior)} logits, the action head {tuple(last.bias.shape)}")
-            with torch.no_grad():
+        config = self.model_config if isinstance(self.model_config, dict) else {}
+        prior, gain = config.get("action_prior"), config.get("action_head_gain")
+        last = self.pi.net.mlp[-1]
+        with torch.no_grad():
+            if gain is not None:
+                torch.nn.init.orthogonal_(last.weight, gain=float(gain))
+            if prior is not None:
+                if tuple(last.bias.shape) != (len(prior),):
+                    raise ValueError(f"action_prior has {len(prior)} logits, the action head {tuple(last.bias.shape)}")
                 last.bias.copy_(torch.as_tensor(prior, dtype=last.bias.dtype))
 
 
