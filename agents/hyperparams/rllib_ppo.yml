@@ -18,6 +18,3 @@ contactgym/WallReach-v0:
   entropy_coeff: 0.0
   hiddens: [64, 64]
   action_prior: [3.0, -1.0, -1.0, 1.5, -3.0]
-  # The action head's weights start orthogonal with SB3's gain (0.01), so that the
-  # first policy is the prior in every state (rllib_module.PriorMaskingModule).
-  action_head_gain: 0.01
