@@ -22,9 +22,11 @@ from contactgym.report.multicontact import MC_HAND_Y, MC_LIFT, MC_ON_TOP, MC_TOP
 
 #: The stance held on the two hands, and the move that would free the right hand.
 BARS_HOLD, BARS_SHIFT = "two hands, feet off the floor", "CoM toward the left hand"
-#: Joints whose torque saturating is not the support's limit: the light head and
-#: grippers, which the strict hierarchy swings as reaction wheels (see section D).
-BARS_FREE_JOINTS = ("head_yaw", "head_pitch", "l_gripper", "r_gripper")
+#: Joints of this effort limit or less (N m) are left out of the evidence: the light
+#: ones (on the humanoid the head, 20, and the grippers, 10), which the strict
+#: hierarchy swings as reaction wheels (see section D), so their saturating is not
+#: the support's limit.
+BARS_LIGHT_EFFORT = 20.0
 BARS_SATURATED = 0.99  # a torque at this fraction of its effort limit saturates it
 BARS_AT_LIMIT = 2e-3  # rad: a joint this close to a position limit is at it
 
@@ -77,11 +79,12 @@ def run_bars() -> dict:
     )
 
 
-def _phase(res: dict, label: str) -> tuple[float, float, np.ndarray]:
-    """Start, end and the sample indices of the phase called ``label``."""
-    t0, t1 = [(a, b) for name, a, b, _ in res["phases"] if name == label][0]
+def _phase(res: dict, label: str) -> tuple[float, float, np.ndarray, list]:
+    """Start, end, the sample indices and the controller's contacts at the end of the
+    phase called ``label``."""
+    t0, t1, contacts = [(a, b, c) for name, a, b, c in res["phases"] if name == label][0]
     t = res["data"][:, 0]
-    return t0, t1, np.nonzero((t > t0 + 1e-9) & (t <= t1 + 1e-9))[0]
+    return t0, t1, np.nonzero((t > t0 + 1e-9) & (t <= t1 + 1e-9))[0], contacts
 
 
 def bars_checks(res: dict) -> dict:
@@ -92,9 +95,8 @@ def bars_checks(res: dict) -> dict:
     per-tick contact-force step (fraction of m g). ``ok``: the feet carry nothing 4 cm
     or more above the floor, each pad stays on its top carrying 100 N or more, the
     hands carry the weight to 2 %."""
-    t0, t1, idx = _phase(res, BARS_HOLD)
+    t0, t1, idx, contacts = _phase(res, BARS_HOLD)
     d = res["data"][idx]
-    contacts = [c for name, _, _, c in res["phases"] if name == BARS_HOLD][0]
     e = dict(
         feet_force=float(d[:, 4:6].max()), sole_height=float(d[:, 8:10].min()),
         hands_share=float(d[:, 6:8].sum(axis=1).mean() / res["weight"]), hand_min=d[:, 6:8].min(axis=0).tolist(),
@@ -108,15 +110,15 @@ def bars_checks(res: dict) -> dict:
 
 def side_shift_evidence(res: dict) -> dict:
     """What stops the CoM on its way over the left hand (:data:`BARS_SHIFT`), among
-    the joints of the limbs and the torso (:data:`BARS_FREE_JOINTS` left out): the
+    the joints above :data:`BARS_LIGHT_EFFORT` (the limbs and the torso): the
     first to reach a position limit it was not at when the move started, and the
     first whose torque saturates, each with its time, the CoM's progress toward the
     hand then (a fraction of the 0.25 m) and ``held``, the share of the move's
     samples from then on where it is still at that limit; the CoM's largest
     progress, and how the run ended."""
-    t0, t1, idx = _phase(res, BARS_SHIFT)
+    t0, t1, idx, _ = _phase(res, BARS_SHIFT)
     names, q, tau, eff = res["joint_names"], res["q"], res["tau"], res["effort"]
-    limbs = np.array([n not in BARS_FREE_JOINTS for n in names])
+    limbs = eff > BARS_LIGHT_EFFORT
     gap = np.minimum(q - res["lower"], res["upper"] - q)
     fresh = limbs & (gap[idx[0] - 1] > BARS_AT_LIMIT)
     d = res["data"]
