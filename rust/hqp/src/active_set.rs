@@ -73,6 +73,7 @@ struct Workspace {
     warm: bool,
     hcod: Hcod,
     least_norm: LeastNorm,
+    entries: SingleEntries,
     x: DVector<f64>,
     xs: DVector<f64>,
     d: DVector<f64>,
@@ -137,6 +138,20 @@ const MAX_RELEASES: u32 = 10;
 /// report's section D, whose rows span four orders of magnitude.
 const LEAST_NORM_TOLERANCE: f64 = 1e-7;
 
+/// The levels whose rows have at most one nonzero each (bounds on single
+/// variables: the contact-force signs (38), the joint limits (52), the posture
+/// and damping (40) levels, most rows of the controller's stacks): their
+/// products cost one multiplication a row.
+struct SingleEntries {
+    /// Per level, whether its rows are single-entry.
+    level: Vec<bool>,
+    /// Per global row of such a level, the column of its nonzero ([`NO_ENTRY`]: none).
+    col: Vec<usize>,
+}
+
+/// A row without a nonzero ([`SingleEntries::col`]).
+const NO_ENTRY: usize = usize::MAX;
+
 /// Activation rounds per level in a cold start.
 const COLD_ROUNDS: usize = 4;
 
@@ -186,6 +201,7 @@ impl Workspace {
             released: vec![0; m],
             kept: vec![false; m],
             warm: false,
+            entries: SingleEntries { level: vec![false; h.levels.len()], col: vec![NO_ENTRY; m] },
             x: DVector::zeros(h.n),
             xs: DVector::zeros(h.n),
             d: DVector::zeros(h.n),
@@ -195,10 +211,41 @@ impl Workspace {
         }
     }
 
-    /// `out = A v` for all rows of all levels.
-    fn product(h: &Hierarchy, offset: &[usize], v: &DVector<f64>, out: &mut DVector<f64>) {
+    /// Finds the single-entry levels of `h` ([`SingleEntries`]).
+    fn find_single_entries(&mut self, h: &Hierarchy) {
         for (k, l) in h.levels.iter().enumerate() {
-            out.rows_mut(offset[k], l.rows()).gemv(1.0, &l.a, v, 0.0);
+            let (m, a) = (l.rows(), l.a.as_slice());
+            let cols = &mut self.entries.col[self.offset[k]..self.offset[k] + m];
+            cols.fill(NO_ENTRY);
+            let mut single = true;
+            'columns: for c in 0..h.n {
+                for (i, col) in cols.iter_mut().enumerate() {
+                    if a[c * m + i] != 0.0 {
+                        if *col != NO_ENTRY {
+                            single = false;
+                            break 'columns;
+                        }
+                        *col = c;
+                    }
+                }
+            }
+            self.entries.level[k] = single;
+        }
+    }
+
+    /// `out = A v` for all rows of all levels, a single-entry level row by row
+    /// (the dense product's value: its other terms are exact zeros).
+    fn product(h: &Hierarchy, offset: &[usize], entries: &SingleEntries, v: &DVector<f64>, out: &mut DVector<f64>) {
+        for (k, l) in h.levels.iter().enumerate() {
+            let (o, m) = (offset[k], l.rows());
+            if entries.level[k] {
+                let a = l.a.as_slice();
+                for (i, &c) in entries.col[o..o + m].iter().enumerate() {
+                    out[o + i] = if c == NO_ENTRY { 0.0 } else { a[c * m + i] * v[c] };
+                }
+            } else {
+                out.rows_mut(o, m).gemv(1.0, &l.a, v, 0.0);
+            }
         }
     }
 
@@ -324,7 +371,7 @@ impl Workspace {
         if self.d.iter().all(|&v| v == 0.0) {
             return None;
         }
-        Self::product(h, &self.offset, &self.d, &mut self.ad);
+        Self::product(h, &self.offset, &self.entries, &self.d, &mut self.ad);
         // Rows are compared with the size of the whole move: a component of
         // `a_i d` below round-off of `a_i x` cannot block.
         let dnorm = self.d.norm() + 1e-3 * self.x.norm();
@@ -359,7 +406,7 @@ impl Workspace {
         // `A x` afresh, not `A x + alpha A d`: the updates would accumulate the
         // round-off of every step (relative to |d|, which an ill-conditioned
         // eHQP makes huge) into the residuals the tests and slacks are read from.
-        Self::product(h, &self.offset, &self.x, &mut self.ax);
+        Self::product(h, &self.offset, &self.entries, &self.x, &mut self.ax);
         block
     }
 
@@ -471,7 +518,7 @@ impl Workspace {
             return;
         }
         self.x.as_mut_slice().copy_from_slice(self.least_norm.x());
-        Self::product(h, &self.offset, &self.x, &mut self.ax);
+        Self::product(h, &self.offset, &self.entries, &self.x, &mut self.ax);
         for g in 0..self.state.len() {
             if self.least_norm.is_bounded(g) {
                 self.state[g] = Activity::Inactive;
@@ -484,6 +531,7 @@ impl Workspace {
 
     fn run(&mut self, h: &Hierarchy, options: &Options) {
         self.sanitize(h);
+        self.find_single_entries(h);
         // A new problem: every level is refactorized.
         self.dirty = 0;
         self.fresh = true;
@@ -528,7 +576,7 @@ impl Workspace {
                         status = Some(Status::NumericalError { level });
                         break 'levels;
                     }
-                    Self::product(h, &self.offset, &self.x, &mut self.ax);
+                    Self::product(h, &self.offset, &self.entries, &self.x, &mut self.ax);
                     let added = self.activate_violated(h, tol, rows, max_iterations - iterations);
                     iterations += added;
                     if added == 0 {
@@ -547,7 +595,7 @@ impl Workspace {
         }
         if status.is_none() {
             self.x.copy_from(&self.xs);
-            Self::product(h, &self.offset, &self.x, &mut self.ax);
+            Self::product(h, &self.offset, &self.entries, &self.x, &mut self.ax);
             let added = self.activate_violated(h, tol, m, max_iterations - iterations);
             iterations += added;
             if added > 0 {
@@ -603,5 +651,44 @@ impl Workspace {
         }
         sol.iterations = iterations;
         sol.status = status;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Workspace;
+    use crate::problem::{Hierarchy, Level};
+    use nalgebra::{DMatrix, DVector};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The product of levels of single-entry rows (one nonzero a row, or
+    /// none) equals the dense product; a level with one denser row is
+    /// taken as dense.
+    #[test]
+    fn single_entry_product_equals_the_dense_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let n = 9;
+        let mut bounds = DMatrix::zeros(6, n);
+        for i in 0..5 {
+            bounds[(i, rng.random_range(0..n))] = rng.random_range(-2.0..2.0);
+        }
+        let mut almost = bounds.clone();
+        almost[(5, 0)] = 1.0;
+        almost[(5, 3)] = -0.5;
+        let dense = DMatrix::from_fn(4, n, |_, _| rng.random_range(-1.0..1.0));
+        let level = |a: DMatrix<f64>| {
+            let r = a.nrows();
+            Level::new(a, DVector::from_element(r, -1.0), DVector::from_element(r, 1.0))
+        };
+        let h = Hierarchy::new(n, vec![level(dense.clone()), level(bounds.clone()), level(almost.clone())]).unwrap();
+        let mut ws = Workspace::new(&h);
+        ws.find_single_entries(&h);
+        assert_eq!(ws.entries.level, vec![false, true, false]);
+        let v = DVector::from_fn(n, |_, _| rng.random_range(-3.0..3.0));
+        let mut out = DVector::zeros(16);
+        Workspace::product(&h, &ws.offset, &ws.entries, &v, &mut out);
+        let expected: Vec<f64> = [&dense * &v, &bounds * &v, &almost * &v].iter().flat_map(|p| p.iter().copied().collect::<Vec<_>>()).collect();
+        assert_eq!(out.as_slice(), expected.as_slice());
     }
 }
