@@ -94,3 +94,15 @@ def test_back_saturation_evidence():
     assert ev["hand_idle"] == pytest.approx(2 / 3)
     # The CoM 1 s before the last sample (t = 1.0), not at the fall.
     assert (ev["com_start"], ev["com_before_end"], ev["fall_at"]) == (0.009, -0.02, 2.0)
+
+
+def test_3pt_high_does_not_fall():
+    """3pt-high (0.9 Hz, the hand on the table), over the report's whole 10 s swing:
+    no fall, as in the paper, and the head keeps its swing (measured: head error
+    0.7 mm, feet ZMP at the squares' back edge on 82 % of the samples, the hand
+    contact held)."""
+    r = run_swing_case(0.9, True, 10.0)
+    assert r["fall"] is None
+    assert r["t"][-1] == pytest.approx(10.0, abs=0.05)
+    assert r["head_error"] < 3e-3
+    assert r["hand_contact_at"] is not None and r["hand_contact_at"] < 0

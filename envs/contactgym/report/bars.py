@@ -201,9 +201,9 @@ def bars_lines(res: dict) -> list[str]:
             value = f"{e['position']:+.3f} rad, its range [{e['range'][0]:+.3f}, {e['range'][1]:+.3f}]" if e is lim else f"{abs(e['torque']):.0f} N m"
             lines.append(f"The first joint to {what} is {e['joint']} ({value}), at {e['at']:.2f} s with the CoM {100 * e['progress']:.0f} % of the way;"
                          f" it stays there on {100 * e['held']:.0f} % of the move's later samples.")
-    if lim is not None and sat is not None:
-        lines.append(f"A stance on one hand is not reached on this robot: the supporting arm, at the position limit of {lim['joint']}"
-                     f" and then the torque limit of {sat['joint']}, cannot carry the body over the hand.")
+    if lim is not None:
+        lines.append(f"A stance on one hand is not reached on this robot: with {lim['joint']} of the supporting arm at its position"
+                     f" limit, the controller's {ev['detail']} level becomes infeasible before the CoM is over the hand.")
     lines += ["", "![on the hands](d_bars.png)", ""]
     return lines
 

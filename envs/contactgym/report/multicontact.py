@@ -430,10 +430,12 @@ def multicontact_lines(res: dict) -> list[str]:
         f"eq. 37 against the tangent controller on the same states (its stack solved again every tick): "
         f"torques within {MC_AGREE_TAU:g} N m on {100 * np.mean(tau <= MC_AGREE_TAU):.1f} % of {len(tau)} ticks "
         f"(median {np.median(tau):.1e} N m), largest difference {tau.max():.1f} N m; accelerations: median "
-        f"{np.median(qdd):.1e}, within 1e-6 on {100 * np.mean(qdd <= 1e-6):.2f} % of the ticks, largest {qdd.max():.1e}. "
-        "The large torque differences come in bursts on the ticks where",
-        "the native active-set solver changes many active constraints (100-200 changes in one solve): the two solvers",
-        "(one per formulation, each warm-started on its own history) then return different contact forces.",
+        f"{np.median(qdd):.1e}, within 1e-6 on {100 * np.mean(qdd <= 1e-6):.2f} % of the ticks, largest {qdd.max():.1e}.",
+        *([] if tau.max() <= MC_AGREE_TAU else [
+            "The large torque differences come in bursts on the ticks where the native active-set solver changes many",
+            "active constraints (100-200 changes in one solve): the two solvers (one per formulation, each warm-started",
+            "on its own history) then return different contact forces.",
+        ]),
         "",
         f"eq. 37 controller tick: median {np.median(tick) / 1000:.3f} ms, p99 {np.percentile(tick, 99) / 1000:.2f} ms "
         "(the paper: about 7 ms per 1 ms step on a 3 GHz Pentium IV; ours allocates nothing in the tick,",
