@@ -530,7 +530,6 @@ impl Workspace {
     }
 
     fn run(&mut self, h: &Hierarchy, options: &Options) {
-        let warm = self.warm;
         self.sanitize(h);
         self.find_single_entries(h);
         // A new problem: every level is refactorized.
@@ -558,7 +557,7 @@ impl Workspace {
         let mut iterations = 0;
         let mut status = self.ehqp(h, options).err().map(|level| Status::NumericalError { level });
         let tol = options.tolerance * scale.max(self.hcod.max_row_norm());
-        if status.is_none() && !warm {
+        if status.is_none() && !self.warm {
             // Cold start, level by level: the solution of the hierarchy
             // truncated to levels 0..=k (from the same factorization) tells
             // which rows of those levels to activate, all at once, until it
@@ -595,15 +594,13 @@ impl Workspace {
             }
         }
         if status.is_none() {
-            // Warm, the primal search starts from the previous solution: near the
-            // new optimum, the rows its path to the eHQP point crosses join one at
-            // a time (Alg. 1, line 7). Started at the eHQP point of the warm active
-            // set, it activated at once every row that point violates (after a
-            // push, a dozen torque limits (51) that the dual test then released
-            // one per iteration), and on report D's bars stance it ended on a point
-            // 1e-3 above the cascade's optimum of a task level, where this start
-            // reaches the cascade's.
-            if !warm {
+            // Warm, the primal search starts from the previous solution: the rows
+            // its path to the eHQP point crosses join one at a time (Alg. 1,
+            // line 7). Started at that point instead, every row it violates joined
+            // at once (after a push, a dozen torque limits (51), released again one
+            // per iteration), and on report D's bars stance the search stopped
+            // above the cascade's optimum of a task level.
+            if !self.warm {
                 self.x.copy_from(&self.xs);
             }
             Self::product(h, &self.offset, &self.entries, &self.x, &mut self.ax);
