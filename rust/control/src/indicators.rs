@@ -25,11 +25,11 @@
 //! come from the double description of [`crate::wrench_cone::WrenchCone`]
 //! (four planar contacts: 64 generators in R^6, ~250-800 facets) in storage
 //! reused from tick to tick, with the candidate pairs and the adjacency test on
-//! a transposed incidence index, the contacts interleaved in the insertion
-//! order. A fresh evaluation with four planar contacts costs about a
-//! millisecond on the shared 2-core machine, a ninth of the general
-//! [`crate::cone::facets`] it is tested against (`cargo bench -p
-//! contactgym-bench --bench robustness`, one run);
+//! a transposed incidence index updated in place, and the generators farthest
+//! from the direction of their sum inserted first. A fresh evaluation with four
+//! planar contacts costs about 200 us on the 2-core machine, a fifteenth of the
+//! general [`crate::cone::facets`] it is tested against (`contactgym bench
+//! --suites controller`);
 //! [`crate::Controller::set_robustness`] lets a caller compute the criterion
 //! only on the ticks it reads.
 
@@ -77,6 +77,12 @@ pub struct Robustness {
     key: Vec<Vector6<f64>>,
     /// Facets in scaled world coordinates, and the workspace that computes them.
     cone: WrenchCone,
+    /// The generators scaled and unit, their projections, scores and insertion
+    /// order ([`Robustness::order_outer_first`]).
+    scaled: Vec<Vector6<f64>>,
+    projected: Vec<Vector6<f64>>,
+    score: Vec<f64>,
+    order: Vec<u8>,
     length: f64,
     /// How many times the facets were computed.
     refreshes: usize,
@@ -103,10 +109,9 @@ impl Robustness {
             || self.length != length
             || self.key.iter().zip(generators).any(|(a, b)| (a - b).norm() > FACET_REFRESH * (1.0 + b.norm()));
         if moved {
-            // Contacts interleaved (each one's generators are consecutive, 16 for a
-            // rectangle): the intermediate cones of the double description stay smaller.
-            let order = (0..INTERLEAVE).flat_map(|r| (r..n).step_by(INTERLEAVE));
-            self.cone.compute(order.map(|j| scaled(&generators[j], length).into()), 1e-9);
+            self.order_outer_first(generators, length);
+            let (scaled, order) = (&self.scaled, &self.order);
+            self.cone.compute(order.iter().map(|&j| scaled[j as usize].into()), 1e-9);
             self.key.clear();
             self.key.extend_from_slice(generators);
             self.length = length;
@@ -129,5 +134,31 @@ impl Robustness {
     }
 }
 
-/// Stride of the insertion order of the generators (see [`Robustness::evaluate`]).
-const INTERLEAVE: usize = 16;
+impl Robustness {
+    /// The scaled generators, unit, in `self.scaled`, and in `self.order` their
+    /// insertion order for the double description: the most outlying first. Each
+    /// generator `g` is projected from the origin onto the plane tangent to the
+    /// unit sphere at the direction `c` of their sum, `p = g / (g . c) - c`, and
+    /// they are ordered by decreasing Mahalanobis norm `p^T S^-1 p`, `S` the
+    /// second moment of the projections plus `c c^T`. The generators inside the cone
+    /// of the others (a third of them with four planar contacts) and those near
+    /// them then come last, when the cone is nearly complete and they cut few of its
+    /// rays. Callgrind on the benchmark's 64 placements: 16 % fewer instructions
+    /// than the contacts interleaved (13 % with the plain distance to `c`), and
+    /// the reverse order takes twice the time. Any order gives the same facets.
+    fn order_outer_first(&mut self, generators: &[Vector6<f64>], length: f64) {
+        self.scaled.clear();
+        self.scaled.extend(generators.iter().map(|g| scaled(g, length).normalize()));
+        let c = self.scaled.iter().sum::<Vector6<f64>>().normalize();
+        self.projected.clear();
+        self.projected.extend(self.scaled.iter().map(|g| g / g.dot(&c).max(1e-3) - c));
+        let moment = self.projected.iter().fold(c * c.transpose(), |m, p| m + p * p.transpose() / generators.len() as f64);
+        let inverse = moment.try_inverse().unwrap_or_else(Matrix6::identity);
+        self.score.clear();
+        self.score.extend(self.projected.iter().map(|p| -p.dot(&(inverse * p))));
+        self.order.clear();
+        self.order.extend(0..generators.len() as u8);
+        let score = &self.score;
+        self.order.sort_unstable_by(|&a, &b| score[a as usize].total_cmp(&score[b as usize]).then(a.cmp(&b)));
+    }
+}

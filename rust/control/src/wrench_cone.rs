@@ -7,6 +7,8 @@
 //!   allocation once it has grown to the problem's size);
 //! * incidence sets as machine words (`u64` up to 64 generators, `u128`
 //!   beyond), and a transposed index: one bit set of rays per generator;
+//! * the rays kept in slots from one insertion to the next, so that the index
+//!   is updated by the rays that leave and arrive, not rebuilt;
 //! * the candidate pairs (their common zero set must have at least `d - 2`
 //!   elements) found on the index, 64 rays at a time, instead of a test of
 //!   every (positive, negative) pair;
@@ -56,8 +58,8 @@ impl WrenchCone {
     pub fn facets(&self) -> Option<&[[f64; D]]> {
         match (self.interior, self.wide_used) {
             (false, _) => None,
-            (true, false) => Some(&self.narrow.rays.a),
-            (true, true) => Some(&self.wide.rays.a),
+            (true, false) => Some(&self.narrow.facets),
+            (true, true) => Some(&self.wide.facets),
         }
     }
 }
@@ -84,43 +86,52 @@ macro_rules! bits {
 bits!(u64);
 bits!(u128);
 
-/// Rays of the polar cone: normal and the set of added generators it is orthogonal to.
+/// New rays of one insertion: normal and the set of added generators it is orthogonal to.
 #[derive(Clone, Debug, Default)]
 struct Rays<B> {
     a: Vec<[f64; D]>,
     zero: Vec<B>,
 }
 
-impl<B: Bits> Rays<B> {
-    fn clear(&mut self) {
-        self.a.clear();
-        self.zero.clear();
-    }
-
-    fn push(&mut self, a: [f64; D], zero: B) {
-        self.a.push(a);
-        self.zero.push(zero);
-    }
-}
-
+/// The rays of the polar cone in slots kept in place from one insertion to the
+/// next: a ray cut off by a new hyperplane frees its slot, a new ray takes a
+/// free one. The transposed incidence index then changes only by the rays that
+/// leave and those that arrive, instead of being rebuilt for every insertion.
 #[derive(Clone, Debug, Default)]
 struct Workspace<B> {
-    rays: Rays<B>,
-    next: Rays<B>,
+    /// Normal and zero set of each slot.
+    a: Vec<[f64; D]>,
+    zero: Vec<B>,
+    /// Bit set of the slots that hold a ray.
+    alive: Vec<u64>,
+    /// Slots that hold no ray (below `a.len()`).
+    free: Vec<u32>,
+    /// `a . g_j` of each ray for the generator being added.
     vals: Vec<f64>,
-    pos: Vec<u32>,
-    neg: Vec<u32>,
-    /// Bit set of the rays of the larger side of the new hyperplane.
-    mask: Vec<u64>,
-    /// Transposed incidence: word `w * n + g` is the bit set of the rays
-    /// `64 w..64 w + 63` whose zero set contains generator `g`.
-    index: Vec<u64>,
+    /// Bit sets of the rays on the positive and the negative side of the new
+    /// hyperplane.
+    pos: Vec<u64>,
+    neg: Vec<u64>,
+    /// Transposed incidence: `index[w][g]` is the bit set of the slots
+    /// `64 w..64 w + 63` whose ray's zero set contains generator `g` (rows of
+    /// [`MAX_GENERATORS`] entries, read at `g % MAX_GENERATORS`: no bounds check).
+    index: Vec<[u64; MAX_GENERATORS]>,
+    /// The rays made by the current insertion, placed once it is done.
+    new: Rays<B>,
+    /// The facets of the last run, contiguous.
+    facets: Vec<[f64; D]>,
 }
 
 impl<B: Bits> Workspace<B> {
     /// The double description; false without interior.
     fn run(&mut self, gens: &[[f64; D]], tol: f64) -> bool {
-        self.rays.clear();
+        self.a.clear();
+        self.zero.clear();
+        self.alive.clear();
+        self.free.clear();
+        self.vals.clear();
+        self.index.clear();
+        self.facets.clear();
         // Initial basis: greedily pick D independent generators (Gram-Schmidt).
         let mut basis = [0usize; D];
         let mut q = [[0.0; D]; D];
@@ -152,7 +163,7 @@ impl<B: Bits> Workspace<B> {
         }
         for k in 0..D {
             let zero = basis.iter().enumerate().filter(|&(i, _)| i != k).fold(B::default(), |m, (_, &j)| m | B::bit(j));
-            self.rays.push(normalized(std::array::from_fn(|r| binv_t[(r, k)])), zero);
+            self.place(normalized(std::array::from_fn(|r| binv_t[(r, k)])), zero);
         }
         for j in 0..gens.len() {
             if added & B::bit(j) == B::default() {
@@ -160,99 +171,153 @@ impl<B: Bits> Workspace<B> {
                 added = added | B::bit(j);
             }
         }
+        for (w, &word) in self.alive.iter().enumerate() {
+            let mut rest = word;
+            while rest != 0 {
+                self.facets.push(self.a[w * 64 + rest.trailing_zeros() as usize]);
+                rest &= rest - 1;
+            }
+        }
         true
     }
 
-    /// Intersects the polar with `a . g_j >= 0`: keeps the rays on its side,
-    /// and adds the combination of each adjacent (positive, negative) pair.
+    /// Puts a ray in a free slot (or a new one) and into the index.
+    fn place(&mut self, a: [f64; D], zero: B) {
+        let i = match self.free.pop() {
+            Some(i) => i as usize,
+            None => {
+                let i = self.a.len();
+                self.a.push(a);
+                self.zero.push(zero);
+                self.vals.push(0.0);
+                if i % 64 == 0 {
+                    self.alive.push(0);
+                    self.index.push([0; MAX_GENERATORS]);
+                }
+                i
+            }
+        };
+        self.a[i] = a;
+        self.zero[i] = zero;
+        let (w, b) = (i / 64, 1u64 << (i % 64));
+        self.alive[w] |= b;
+        let mut rest = zero;
+        while let Some((g, r)) = rest.pop() {
+            self.index[w][g] |= b;
+            rest = r;
+        }
+    }
+
+    /// Takes the ray of slot `i` out of the index and frees the slot.
+    fn remove(&mut self, i: usize) {
+        let (w, b) = (i / 64, 1u64 << (i % 64));
+        self.alive[w] &= !b;
+        let mut rest = self.zero[i];
+        while let Some((g, r)) = rest.pop() {
+            self.index[w][g] &= !b;
+            rest = r;
+        }
+        self.free.push(i as u32);
+    }
+
+    /// Intersects the polar with `a . g_j >= 0`: keeps the rays on its side (a
+    /// ray on the hyperplane now contains it), drops the others, and adds the
+    /// combination of each adjacent (positive, negative) pair.
     fn add(&mut self, gens: &[[f64; D]], j: usize, tol: f64) {
         let gj = gens[j];
         let bit = B::bit(j);
-        self.vals.clear();
+        let words = self.alive.len();
         self.pos.clear();
+        self.pos.resize(words, 0);
         self.neg.clear();
-        self.next.clear();
-        for (i, (a, &z)) in self.rays.a.iter().zip(&self.rays.zero).enumerate() {
-            let v = dot(a, &gj);
-            self.vals.push(v);
-            if v > tol {
-                self.pos.push(i as u32);
-                self.next.push(*a, z);
-            } else if v < -tol {
-                self.neg.push(i as u32);
-            } else {
-                // On the new hyperplane, which it then contains.
-                self.next.push(*a, z | bit);
+        self.neg.resize(words, 0);
+        let (mut npos, mut nneg) = (0, 0);
+        for w in 0..words {
+            let mut rest = self.alive[w];
+            while rest != 0 {
+                let b = rest & rest.wrapping_neg();
+                let i = w * 64 + rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                let v = dot(&self.a[i], &gj);
+                self.vals[i] = v;
+                if v > tol {
+                    self.pos[w] |= b;
+                    npos += 1;
+                } else if v < -tol {
+                    self.neg[w] |= b;
+                    nneg += 1;
+                } else {
+                    self.zero[i] = self.zero[i] | bit;
+                    self.index[w][j] |= b;
+                }
             }
         }
-        if !self.neg.is_empty() && !self.pos.is_empty() {
-            self.index_rays(gens.len());
-            self.combine(bit, gens.len());
+        if nneg == 0 {
+            return;
         }
-        std::mem::swap(&mut self.rays, &mut self.next);
-    }
-
-    /// Builds the transposed incidence of the current rays.
-    fn index_rays(&mut self, n: usize) {
-        let words = self.rays.zero.len().div_ceil(64);
-        self.index.clear();
-        self.index.resize(words * n, 0);
-        for (i, &z) in self.rays.zero.iter().enumerate() {
-            let row = (i / 64) * n;
-            let mut rest = z;
-            while let Some((g, r)) = rest.pop() {
-                self.index[row + g] |= 1 << (i % 64);
-                rest = r;
+        self.new.a.clear();
+        self.new.zero.clear();
+        if npos > 0 {
+            self.combine(bit, npos <= nneg);
+        }
+        for w in 0..words {
+            let mut rest = self.neg[w];
+            while rest != 0 {
+                self.remove(w * 64 + rest.trailing_zeros() as usize);
+                rest &= rest - 1;
             }
         }
+        for k in 0..self.new.a.len() {
+            let (a, z) = (self.new.a[k], self.new.zero[k]);
+            self.place(a, z);
+        }
     }
 
-    /// The new rays: combinations of the adjacent (positive, negative) pairs.
-    /// For each ray of the smaller side, the rays of the other side sharing at
-    /// least `D - 2` generators with it are found on the index, 64 at a time (a
-    /// bit-sliced count, saturating at 4, of the generator bit sets of its zero
-    /// set), then tested for adjacency.
-    fn combine(&mut self, bit: B, n: usize) {
-        let words = self.rays.zero.len().div_ceil(64);
-        let pos_outer = self.pos.len() <= self.neg.len();
+    /// The new rays: combinations of the adjacent (positive, negative) pairs,
+    /// into `self.new`. For each ray of the smaller side, the rays of the other
+    /// side sharing at least `D - 2` generators with it are found on the index,
+    /// 64 at a time (a bit-sliced count, saturating at 4, of the generator bit
+    /// sets of its zero set), then tested for adjacency.
+    fn combine(&mut self, bit: B, pos_outer: bool) {
         let (outer, inner) = if pos_outer { (&self.pos, &self.neg) } else { (&self.neg, &self.pos) };
-        self.mask.clear();
-        self.mask.resize(words, 0);
-        for &i in inner {
-            self.mask[i as usize / 64] |= 1 << (i % 64);
-        }
         let mut gens = [0u8; MAX_GENERATORS];
-        for &o in outer {
-            let zo = self.rays.zero[o as usize];
-            let ng = members(zo, &mut gens);
-            for (w, &mw) in self.mask.iter().enumerate() {
-                if mw == 0 {
-                    continue;
-                }
-                let row = &self.index[w * n..(w + 1) * n];
-                let (mut c1, mut c2, mut c4) = (0u64, 0u64, 0u64);
-                for &g in &gens[..ng] {
-                    let x = row[g as usize];
-                    let carry = c1 & x;
-                    c1 ^= x;
-                    c4 |= c2 & carry;
-                    c2 ^= carry;
-                }
-                let mut cand = c4 & mw;
-                while cand != 0 {
-                    let i = w * 64 + cand.trailing_zeros() as usize;
-                    cand &= cand - 1;
-                    let (p, m) = if pos_outer { (o as usize, i) } else { (i, o as usize) };
-                    let common = zo & self.rays.zero[i];
-                    if !adjacent(&self.index, n, words, common, p, m) {
+        for (wo, &word) in outer.iter().enumerate() {
+            let mut rest = word;
+            while rest != 0 {
+                let o = wo * 64 + rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                let zo = self.zero[o];
+                let ng = members(zo, &mut gens);
+                for (w, &mw) in inner.iter().enumerate() {
+                    if mw == 0 {
                         continue;
                     }
-                    let (vp, vm) = (self.vals[p], self.vals[m]);
-                    let (ap, am) = (&self.rays.a[p], &self.rays.a[m]);
-                    let c: [f64; D] = std::array::from_fn(|r| am[r] * vp - ap[r] * vm);
-                    let norm = dot(&c, &c).sqrt();
-                    if norm > 0.0 {
-                        self.next.push(c.map(|x| x / norm), common | bit);
+                    let row = &self.index[w];
+                    let (mut c1, mut c2, mut c4) = (0u64, 0u64, 0u64);
+                    for &g in &gens[..ng] {
+                        let x = row[g as usize % MAX_GENERATORS];
+                        let carry = c1 & x;
+                        c1 ^= x;
+                        c4 |= c2 & carry;
+                        c2 ^= carry;
+                    }
+                    let mut cand = c4 & mw;
+                    while cand != 0 {
+                        let i = w * 64 + cand.trailing_zeros() as usize;
+                        cand &= cand - 1;
+                        let (p, m) = if pos_outer { (o, i) } else { (i, o) };
+                        let common = zo & self.zero[i];
+                        if !adjacent(&self.index, common, p, m) {
+                            continue;
+                        }
+                        let (vp, vm) = (self.vals[p], self.vals[m]);
+                        let (ap, am) = (&self.a[p], &self.a[m]);
+                        let c: [f64; D] = std::array::from_fn(|r| am[r] * vp - ap[r] * vm);
+                        let norm = dot(&c, &c).sqrt();
+                        if norm > 0.0 {
+                            self.new.a.push(c.map(|x| x / norm));
+                            self.new.zero.push(common | bit);
+                        }
                     }
                 }
             }
@@ -272,17 +337,15 @@ fn members<B: Bits>(set: B, out: &mut [u8; MAX_GENERATORS]) -> usize {
 }
 
 /// Whether rays `p` and `m` with common zero set `common` are adjacent: no
-/// other ray's zero set contains `common` (the rays in every generator's bit
-/// set of the index, `words` words of `n` generators, intersected, are only `p`
-/// and `m`).
-fn adjacent<B: Bits>(index: &[u64], n: usize, words: usize, common: B, p: usize, m: usize) -> bool {
+/// other ray's zero set contains `common` (the slots in every generator's bit
+/// set of the index, intersected, are only `p` and `m`).
+fn adjacent<B: Bits>(index: &[[u64; MAX_GENERATORS]], common: B, p: usize, m: usize) -> bool {
     let mut gens = [0u8; MAX_GENERATORS];
     let ng = members(common, &mut gens);
-    (0..words).all(|w| {
-        let row = &index[w * n..(w + 1) * n];
+    index.iter().enumerate().all(|(w, row)| {
         let mut acc = !0u64;
         for &g in &gens[..ng] {
-            acc &= row[g as usize];
+            acc &= row[g as usize % MAX_GENERATORS];
             if acc == 0 {
                 return true;
             }
