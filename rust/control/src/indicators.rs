@@ -27,8 +27,8 @@
 //! reused from tick to tick, with the candidate pairs and the adjacency test on
 //! a transposed incidence index updated in place, and the generators farthest
 //! from the direction of their sum inserted first. A fresh evaluation with four
-//! planar contacts costs about 200 us on the 2-core machine, a fifteenth of the
-//! general [`crate::cone::facets`] it is tested against (`contactgym bench
+//! planar contacts costs 190-200 us (median) on the 2-core machine, an eleventh of
+//! the general [`crate::cone::facets`] it is tested against (`contactgym bench
 //! --suites controller`);
 //! [`crate::Controller::set_robustness`] lets a caller compute the criterion
 //! only on the ticks it reads.

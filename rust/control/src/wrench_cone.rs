@@ -99,15 +99,16 @@ struct Rays<B> {
 /// leave and those that arrive, instead of being rebuilt for every insertion.
 #[derive(Clone, Debug, Default)]
 struct Workspace<B> {
-    /// Normal and zero set of each slot.
-    a: Vec<[f64; D]>,
-    zero: Vec<B>,
+    /// Normal and zero set of each slot, in blocks of 64 (slot `i` is entry
+    /// `i % 64` of block `i / 64`, as in the bit sets).
+    a: Vec<[[f64; D]; 64]>,
+    zero: Vec<[B; 64]>,
     /// Bit set of the slots that hold a ray.
     alive: Vec<u64>,
-    /// Slots that hold no ray (below `a.len()`).
+    /// Slots that hold no ray.
     free: Vec<u32>,
     /// `a . g_j` of each ray for the generator being added.
-    vals: Vec<f64>,
+    vals: Vec<[f64; 64]>,
     /// Bit sets of the rays on the positive and the negative side of the new
     /// hyperplane.
     pos: Vec<u64>,
@@ -171,10 +172,10 @@ impl<B: Bits> Workspace<B> {
                 added = added | B::bit(j);
             }
         }
-        for (w, &word) in self.alive.iter().enumerate() {
+        for (&word, a) in self.alive.iter().zip(&self.a) {
             let mut rest = word;
             while rest != 0 {
-                self.facets.push(self.a[w * 64 + rest.trailing_zeros() as usize]);
+                self.facets.push(a[rest.trailing_zeros() as usize % 64]);
                 rest &= rest - 1;
             }
         }
@@ -186,35 +187,37 @@ impl<B: Bits> Workspace<B> {
         let i = match self.free.pop() {
             Some(i) => i as usize,
             None => {
-                let i = self.a.len();
-                self.a.push(a);
-                self.zero.push(zero);
-                self.vals.push(0.0);
-                if i % 64 == 0 {
-                    self.alive.push(0);
-                    self.index.push([0; MAX_GENERATORS]);
-                }
-                i
+                // A new block of 64 slots, the first one taken.
+                let w = self.alive.len();
+                self.a.push([[0.0; D]; 64]);
+                self.zero.push([B::default(); 64]);
+                self.vals.push([0.0; 64]);
+                self.alive.push(0);
+                self.index.push([0; MAX_GENERATORS]);
+                self.free.extend((64 * w as u32 + 1..64 * w as u32 + 64).rev());
+                64 * w
             }
         };
-        self.a[i] = a;
-        self.zero[i] = zero;
-        let (w, b) = (i / 64, 1u64 << (i % 64));
-        self.alive[w] |= b;
+        let (w, k) = (i / 64, i % 64);
+        self.a[w][k] = a;
+        self.zero[w][k] = zero;
+        self.alive[w] |= 1 << k;
+        let row = &mut self.index[w];
         let mut rest = zero;
         while let Some((g, r)) = rest.pop() {
-            self.index[w][g] |= b;
+            row[g % MAX_GENERATORS] |= 1 << k;
             rest = r;
         }
     }
 
     /// Takes the ray of slot `i` out of the index and frees the slot.
     fn remove(&mut self, i: usize) {
-        let (w, b) = (i / 64, 1u64 << (i % 64));
-        self.alive[w] &= !b;
-        let mut rest = self.zero[i];
+        let (w, k) = (i / 64, i % 64);
+        self.alive[w] &= !(1 << k);
+        let row = &mut self.index[w];
+        let mut rest = self.zero[w][k];
         while let Some((g, r)) = rest.pop() {
-            self.index[w][g] &= !b;
+            row[g % MAX_GENERATORS] &= !(1 << k);
             rest = r;
         }
         self.free.push(i as u32);
@@ -232,23 +235,25 @@ impl<B: Bits> Workspace<B> {
         self.neg.clear();
         self.neg.resize(words, 0);
         let (mut npos, mut nneg) = (0, 0);
-        for w in 0..words {
-            let mut rest = self.alive[w];
+        let rays = self.alive.iter().zip(&self.a).zip(&mut self.vals).zip(&mut self.zero);
+        let sides = self.pos.iter_mut().zip(self.neg.iter_mut()).zip(&mut self.index);
+        for ((((&alive, a), vals), zero), ((pos, neg), row)) in rays.zip(sides) {
+            let mut rest = alive;
             while rest != 0 {
                 let b = rest & rest.wrapping_neg();
-                let i = w * 64 + rest.trailing_zeros() as usize;
+                let k = rest.trailing_zeros() as usize % 64;
                 rest &= rest - 1;
-                let v = dot(&self.a[i], &gj);
-                self.vals[i] = v;
+                let v = dot(&a[k], &gj);
+                vals[k] = v;
                 if v > tol {
-                    self.pos[w] |= b;
+                    *pos |= b;
                     npos += 1;
                 } else if v < -tol {
-                    self.neg[w] |= b;
+                    *neg |= b;
                     nneg += 1;
                 } else {
-                    self.zero[i] = self.zero[i] | bit;
-                    self.index[w][j] |= b;
+                    zero[k] = zero[k] | bit;
+                    row[j % MAX_GENERATORS] |= b;
                 }
             }
         }
@@ -286,13 +291,12 @@ impl<B: Bits> Workspace<B> {
             while rest != 0 {
                 let o = wo * 64 + rest.trailing_zeros() as usize;
                 rest &= rest - 1;
-                let zo = self.zero[o];
+                let zo = self.zero[o / 64][o % 64];
                 let ng = members(zo, &mut gens);
-                for (w, &mw) in inner.iter().enumerate() {
+                for (w, (&mw, row)) in inner.iter().zip(&self.index).enumerate() {
                     if mw == 0 {
                         continue;
                     }
-                    let row = &self.index[w];
                     let (mut c1, mut c2, mut c4) = (0u64, 0u64, 0u64);
                     for &g in &gens[..ng] {
                         let x = row[g as usize % MAX_GENERATORS];
@@ -306,12 +310,12 @@ impl<B: Bits> Workspace<B> {
                         let i = w * 64 + cand.trailing_zeros() as usize;
                         cand &= cand - 1;
                         let (p, m) = if pos_outer { (o, i) } else { (i, o) };
-                        let common = zo & self.zero[i];
+                        let common = zo & self.zero[i / 64][i % 64];
                         if !adjacent(&self.index, common, p, m) {
                             continue;
                         }
-                        let (vp, vm) = (self.vals[p], self.vals[m]);
-                        let (ap, am) = (&self.a[p], &self.a[m]);
+                        let (vp, vm) = (self.vals[p / 64][p % 64], self.vals[m / 64][m % 64]);
+                        let (ap, am) = (&self.a[p / 64][p % 64], &self.a[m / 64][m % 64]);
                         let c: [f64; D] = std::array::from_fn(|r| am[r] * vp - ap[r] * vm);
                         let norm = dot(&c, &c).sqrt();
                         if norm > 0.0 {
