@@ -27,7 +27,7 @@
 //! reused from tick to tick, with the candidate pairs and the adjacency test on
 //! a transposed incidence index updated in place, and the generators farthest
 //! from the direction of their sum inserted first. A fresh evaluation with four
-//! planar contacts costs 190-200 us (median) on the 2-core machine, an eleventh of
+//! planar contacts costs 125-200 us (median) on the 2-core machine, a twelfth of
 //! the general [`crate::cone::facets`] it is tested against (`contactgym bench
 //! --suites controller`);
 //! [`crate::Controller::set_robustness`] lets a caller compute the criterion

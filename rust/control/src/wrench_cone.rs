@@ -100,8 +100,10 @@ struct Rays<B> {
 #[derive(Clone, Debug, Default)]
 struct Workspace<B> {
     /// Normal and zero set of each slot, in blocks of 64 (slot `i` is entry
-    /// `i % 64` of block `i / 64`, as in the bit sets).
-    a: Vec<[[f64; D]; 64]>,
+    /// `i % 64` of block `i / 64`, as in the bit sets); the normals by
+    /// coordinate (`a[w][r][k]`), so that a block's products with a generator
+    /// are six vectorised passes.
+    a: Vec<[[f64; 64]; D]>,
     zero: Vec<[B; 64]>,
     /// Bit set of the slots that hold a ray.
     alive: Vec<u64>,
@@ -175,7 +177,7 @@ impl<B: Bits> Workspace<B> {
         for (&word, a) in self.alive.iter().zip(&self.a) {
             let mut rest = word;
             while rest != 0 {
-                self.facets.push(a[rest.trailing_zeros() as usize % 64]);
+                self.facets.push(normal(a, rest.trailing_zeros() as usize % 64));
                 rest &= rest - 1;
             }
         }
@@ -189,7 +191,7 @@ impl<B: Bits> Workspace<B> {
             None => {
                 // A new block of 64 slots, the first one taken.
                 let w = self.alive.len();
-                self.a.push([[0.0; D]; 64]);
+                self.a.push([[0.0; 64]; D]);
                 self.zero.push([B::default(); 64]);
                 self.vals.push([0.0; 64]);
                 self.alive.push(0);
@@ -199,7 +201,9 @@ impl<B: Bits> Workspace<B> {
             }
         };
         let (w, k) = (i / 64, i % 64);
-        self.a[w][k] = a;
+        for (c, x) in self.a[w].iter_mut().zip(a) {
+            c[k] = x;
+        }
         self.zero[w][k] = zero;
         self.alive[w] |= 1 << k;
         let row = &mut self.index[w];
@@ -238,13 +242,20 @@ impl<B: Bits> Workspace<B> {
         let rays = self.alive.iter().zip(&self.a).zip(&mut self.vals).zip(&mut self.zero);
         let sides = self.pos.iter_mut().zip(self.neg.iter_mut()).zip(&mut self.index);
         for ((((&alive, a), vals), zero), ((pos, neg), row)) in rays.zip(sides) {
+            if alive == 0 {
+                continue;
+            }
+            // a . g_j for the whole block (free slots too: never read).
+            let [a0, a1, a2, a3, a4, a5] = a;
+            for (k, v) in vals.iter_mut().enumerate() {
+                *v = a0[k] * gj[0] + a1[k] * gj[1] + a2[k] * gj[2] + a3[k] * gj[3] + a4[k] * gj[4] + a5[k] * gj[5];
+            }
             let mut rest = alive;
             while rest != 0 {
                 let b = rest & rest.wrapping_neg();
                 let k = rest.trailing_zeros() as usize % 64;
                 rest &= rest - 1;
-                let v = dot(&a[k], &gj);
-                vals[k] = v;
+                let v = vals[k];
                 if v > tol {
                     *pos |= b;
                     npos += 1;
@@ -315,7 +326,7 @@ impl<B: Bits> Workspace<B> {
                             continue;
                         }
                         let (vp, vm) = (self.vals[p / 64][p % 64], self.vals[m / 64][m % 64]);
-                        let (ap, am) = (&self.a[p / 64][p % 64], &self.a[m / 64][m % 64]);
+                        let (ap, am) = (normal(&self.a[p / 64], p % 64), normal(&self.a[m / 64], m % 64));
                         let c: [f64; D] = std::array::from_fn(|r| am[r] * vp - ap[r] * vm);
                         let norm = dot(&c, &c).sqrt();
                         if norm > 0.0 {
@@ -361,6 +372,11 @@ fn adjacent<B: Bits>(index: &[[u64; MAX_GENERATORS]], common: B, p: usize, m: us
         }
         acc == 0
     })
+}
+
+/// The normal of slot `k` of a block stored by coordinate.
+fn normal(block: &[[f64; 64]; D], k: usize) -> [f64; D] {
+    std::array::from_fn(|r| block[r][k])
 }
 
 fn dot(a: &[f64; D], b: &[f64; D]) -> f64 {
