@@ -132,9 +132,7 @@ impl Robustness {
             })
             .fold(f64::INFINITY, f64::min)
     }
-}
 
-impl Robustness {
     /// The scaled generators, unit, in `self.scaled`, and in `self.order` their
     /// insertion order for the double description: the most outlying first. Each
     /// generator `g` is projected from the origin onto the plane tangent to the
