@@ -9,7 +9,7 @@ import pytest
 
 from contactgym import baselines
 from contactgym.envs.armchair import ArmchairEnv
-from contactgym.envs.swing import SwingEnv
+from contactgym.envs.swing import SUCCESS_BONUS, SwingEnv
 
 ARMCHAIR, SWING = "contactgym/Armchair-v0", "contactgym/Swing-v0"
 HELD_OUT = 1_000_000
@@ -36,7 +36,7 @@ def _play(env, policy, seed: int, max_steps: int) -> dict:
         total += r
         if terminated or truncated:
             break
-    return dict(info, **{"return": total})
+    return dict(info, **{"return": total, "last_reward": r})
 
 
 def test_sets_per_environment():
@@ -88,13 +88,16 @@ def test_armchair_in_the_loop():
 
 
 def test_swing_success_is_the_time_limit_without_a_fall():
-    """Without the hand the swing stands to the time limit (a success); the hand on
+    """Without the hand the swing stands to the time limit (a success, rewarded with
+    ``SUCCESS_BONUS`` at the last step); the hand on
     the table from the start tracks the head worse on the same seed (README,
     "Swing-v0 and Armchair-v0")."""
     env = SwingEnv(physics="mujoco")
     try:
         free = _play(env, baselines.make_baseline("no_contact", SWING), HELD_OUT, 80)
         assert free["fall"] is None and free["success"] and env.time == pytest.approx(env.time_limit)
+        # The success is rewarded at the last step, beside that step's tracking term.
+        assert SUCCESS_BONUS - 1.0 < free["last_reward"] <= SUCCESS_BONUS
         hand = _play(env, baselines.make_baseline("contact_at_start", SWING), HELD_OUT, 80)
         assert hand["return"] < free["return"]
         assert hand["success"] == (hand["fall"] is None)

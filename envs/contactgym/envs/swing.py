@@ -13,6 +13,9 @@ from contactgym.envs.base import ContactEnv
 from contactgym.envs.geometry import PAD_ON_TOP
 from contactgym.specs import Contact, PostureTask, PoseTask
 
+#: Reward at the time limit reached without a fall (the success).
+SUCCESS_BONUS = 10.0
+
 
 
 class SwingEnv(ContactEnv):
@@ -65,7 +68,10 @@ class SwingEnv(ContactEnv):
     the right hand's target is the table point.
 
     **Reward** per step: ``-20 * mean |head error|`` (m, sampled every 20 ms),
-    ``-0.05`` while the hand is in contact, ``-10`` on a fall (terminated).
+    ``-0.05`` while the hand is in contact, ``-10`` on a fall (terminated), ``+10``
+    at the time limit without a fall (the success). Without that bonus a fall cost
+    less than it saved (the head-error terms of the steps it cut off), so that
+    waiting, which falls more often than a well-timed contact, had the higher return.
     **Truncated**: the time limit (8 s = 80 steps at 10 Hz). ``info["success"]``:
     the time limit reached without a fall.
 
@@ -188,5 +194,7 @@ class SwingEnv(ContactEnv):
             reward -= 10.0
             self._needs_reset = True
         success = fall is None and self.time >= self.time_limit - 1e-9
+        if success:
+            reward += SUCCESS_BONUS
         info = self._info(f, head_error=err, fall=fall, success=success, params=dict(self.params))
         return self._observe(f), float(reward), fall is not None, False, info
