@@ -22,7 +22,7 @@ def test_draws_follow_the_scene_file():
         _, info = env.reset(seed=seed)
         standing = info["standing"]
         counts.add(len(standing))
-        assert 2 <= len(standing) <= 3 and set(standing) <= set(SURFACES)
+        assert 2 <= len(standing) <= 3 and set(standing) <= set(SURFACES) and standing[0] == "wall_ahead"
         # The surfaces that do not stand are not in the simulated scene (whose
         # entries are numbered from 0 again).
         names = [s["name"] for s in env.episode.surfaces()]
@@ -36,7 +36,9 @@ def test_draws_follow_the_scene_file():
         for p in pushes:
             toward = [a for w, a in zip(SURFACES, BraceEnv.PUSH_SECTORS) if w in standing]
             assert min(abs(p["angle"] - a) for a in toward) <= 20 and 0.15 <= p["duration"] <= 0.3, "toward a standing wall"
-            assert 15 - 1e-9 <= p["force"] * p["duration"] <= 60 + 1e-9
+            # The strength's range is that of the push's direction.
+            lo, hi = (25.0, 50.0) if abs(p["angle"]) <= 20 else (15.0, 45.0)
+            assert lo - 1e-9 <= p["force"] * p["duration"] <= hi + 1e-9, p
         # The observation marks the standing surfaces only.
         obs = env._observe(env._features())
         assert obs.shape == (BraceEnv.OBS_SIZE,) == (51,)

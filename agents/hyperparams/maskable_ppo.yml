@@ -32,3 +32,19 @@ contactgym/Armchair-v0:
   n_steps: 256
   batch_size: 128
   gamma: 0.98
+
+contactgym/Brace-v0:
+  n_envs: 2
+  # 150 decisions per episode: 100 000 steps are about 670 episodes.
+  n_timesteps: 100000
+  env_kwargs: {physics: mujoco}
+  normalize: {norm_obs: true, norm_reward: false}
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.01
+  policy_kwargs: {net_arch: [64, 64]}

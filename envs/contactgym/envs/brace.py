@@ -35,27 +35,32 @@ class BraceEnv(ContactEnv):
     """Stand through 3-5 pushes, bracing on the walls around when a push is too
     strong for the feet, with the hands free whenever possible.
 
-    **Scene** (``models/scenes/brace.toml``, drawn each episode): of three walls (ahead,
-    0.7-1.0 m away; to the left and to the right, 0.5-0.8 m away; each turned by up
-    to 10 degrees), ``surfaces`` (2 or 3) stand, chosen at random. Pushes at the
-    chest: ``pushes`` (3-5) of them, the first at ``first_push`` (0.5-1.5 s), the
-    next ones 2-3.2 s apart, each in its own direction (toward one of the standing
-    walls, ahead, to the left or to the right, turned by up to 20 degrees: a strong
-    push toward a missing wall is a fall that no decision avoids), impulse
-    (15-60 N s) and duration (0.15-0.3 s). Onsets fall on the decision grid, so a
-    push starts with the step it is due in (the agent sees it one decision later).
-    On the feet alone the robot takes about 35 N s forward and 45 N s sideways; a
-    reach at the first decision after a stronger push, toward the wall it falls to
-    (both hands ahead, the near hand to the side), catches it in most cases, and
-    ``recover`` then brings it back to standing (the strongest pushes, above about
-    55 N s, still end in falls). A table at hip height ahead was tried as a fourth
-    surface and left out: falling forward, the chest lands on it before the hands.
+    **Scene** (``models/scenes/brace.toml``, drawn each episode): a wall ahead, 0.7-1.0 m
+    away, always stands, with one or both of the walls to the left and to the right,
+    0.9-1.2 m away, chosen at random (``surfaces``, 2 or 3, counts them all); each is
+    turned by up to 10 degrees. Pushes at the chest: ``pushes`` (3-5) of them, the
+    first at ``first_push`` (0.5-1.5 s), the next ones 2-3.2 s apart, each in its own
+    direction (toward one of the standing walls, turned by up to 20 degrees) and of its
+    own duration (0.15-0.3 s); a push toward the wall ahead has 25-50 N s, one toward a
+    side wall 15-45 N s. Onsets fall on the decision grid, so a push starts with the
+    step it is due in (the agent sees it one decision later). On the feet alone the
+    robot takes about 40 N s forward (less for the shorter pushes) and every sideways
+    push of the range; a reach of both hands to the wall ahead at the first decision
+    after a stronger forward push catches it in most cases, and ``recover`` then brings
+    it back to standing. (Session 18's redesign: with the side walls 0.5-0.8 m away
+    and 15-60 N s in every direction, the head met a side wall on sideways pushes the
+    feet took, one-hand catches on a side wall turned the body about the hand, and a
+    probe that knew every push stood 0.57 of the episodes against never-reach's 0.49.)
+    A table at hip height ahead was tried as a fourth surface and left out: falling
+    forward, the chest lands on it before the hands.
 
     **Status**: no trained agent yet. On the 100 held-out seeds (MuJoCo) never
-    reaching stands 0.49 of the episodes, brace-and-hold 0.09 and the capture-point
-    rule 0.12: they reach late (the capture point leaves the support some 0.3 s
-    after the push) and give up the CoM task on the way (README, "Brace-v0, where
-    it stands").
+    reaching stands 0.57 of the episodes, brace-and-hold 0.22 and the capture-point
+    rule 0.28: they reach late (the capture point leaves the support some 0.3 s
+    after the push) and give up the CoM task on the way. A probe outside the package
+    that knew each push (both hands to the wall ahead at the first decision after a
+    forward push above 40 N s, ``recover`` 1 s later) stands 0.77 (README, "Brace-v0,
+    where it stands").
 
     **Actions** (``Discrete(13)``); invalid ones are masked by :meth:`action_masks`
     (and are a wait). One id per (wall, hands) pair rather than a ``MultiDiscrete``
@@ -127,8 +132,8 @@ class BraceEnv(ContactEnv):
         "first_push": "episode.first_push",
     }
     #: Per-push draws: name -> the range's key in the scene file.
-    PUSH_RANGES = {"gap": "episode.push_gap", "jitter": "episode.push_jitter", "impulse": "episode.push_impulse",
-                   "duration": "episode.push_duration"}
+    PUSH_RANGES = {"gap": "episode.push_gap", "jitter": "episode.push_jitter", "impulse_ahead": "episode.push_impulse_ahead",
+                   "impulse_side": "episode.push_impulse_side", "duration": "episode.push_duration"}
     #: Directions of the pushes (deg from +x, the direction of the force), one per
     #: surface slot: ahead, to the left, to the right. Each push is drawn toward one of
     #: the standing walls, then turned by its ``jitter``.
@@ -162,20 +167,20 @@ class BraceEnv(ContactEnv):
     def _draw_episode(self) -> None:
         """The surfaces that stand and the pushes, from the episode's generator."""
         rng = self.np_random
-        n = int(self.params["surfaces"])
-        self.standing = tuple(SURFACES[i] for i in sorted(rng.permutation(len(SURFACES))[:n]))
+        sides = int(self.params["surfaces"]) - 1
+        self.standing = (SURFACES[0],) + tuple(SURFACES[1 + i] for i in sorted(rng.permutation(len(SURFACES) - 1)[:sides]))
         self.pushes = []
         onset = self.params["first_push"]
         for k in range(int(self.params["pushes"])):
             draw = {name: float(rng.uniform(*r)) for name, r in self._push_ranges.items()}
-            sectors = [self.PUSH_SECTORS[SURFACES.index(w)] for w in self.standing]
-            angle = sectors[int(rng.integers(len(sectors)))] + draw["jitter"]
+            slot = SURFACES.index(self.standing[int(rng.integers(len(self.standing)))])
+            angle = self.PUSH_SECTORS[slot] + draw["jitter"]
+            impulse = draw["impulse_ahead"] if slot == 0 else draw["impulse_side"]
             if k > 0:
                 onset += draw["gap"]
             t = round(onset * self.decision_hz) / self.decision_hz
             if t + draw["duration"] < self.time_limit:
-                self.pushes.append({"onset": t, "angle": angle, "force": draw["impulse"] / draw["duration"],
-                                    "duration": draw["duration"]})
+                self.pushes.append({"onset": t, "angle": angle, "force": impulse / draw["duration"], "duration": draw["duration"]})
 
     def _target(self, slot: int, hand: str, q=None) -> tuple[np.ndarray, np.ndarray]:
         """The pad pose a reach of ``hand`` to surface ``slot`` goes to, from the
