@@ -165,6 +165,30 @@ def test_prior_policy_starts_from_its_logits(tmp_path):
             PPO(PriorMlpPolicy, env, policy_kwargs={"action_prior": bad}, device="cpu")
 
 
+def test_maskable_prior_policy_takes_the_softmax_over_the_valid_actions():
+    """``MaskablePriorMlpPolicy``: MaskablePPO's probabilities are the prior's
+    softmax over the actions the mask allows, and zero for the others."""
+    import gymnasium as gym
+    from sb3_contrib import MaskablePPO
+
+    import contactgym  # noqa: F401  (registers the ids)
+    from contactgym.policies import MaskablePriorMlpPolicy
+
+    env = gym.make("contactgym/WallReach-v0")
+    prior = np.array([3.0, 1.0, 0.0, -1.0, 0.5])
+    model = MaskablePPO(MaskablePriorMlpPolicy, env, policy_kwargs={"action_prior": list(prior)}, seed=0, device="cpu",
+                        n_steps=32, batch_size=32)
+    obs, _ = env.reset(seed=1)
+    for mask in (env.unwrapped.action_masks(), np.array([True, False, True, False, True])):
+        expected = np.where(mask, np.exp(prior), 0.0)
+        expected /= expected.sum()
+        dist = model.policy.get_distribution(model.policy.obs_to_tensor(obs)[0], action_masks=mask[None])
+        probs = dist.distribution.probs.detach().numpy()[0]
+        assert np.allclose(probs, expected, atol=0.02) and np.all(probs[~mask] < 1e-7)
+    with pytest.raises(ValueError, match="action_prior"):
+        MaskablePPO(MaskablePriorMlpPolicy, env, policy_kwargs={"action_prior": [0.0] * 4}, device="cpu")
+
+
 def test_train_resolves_the_prior_policy_by_name(tmp_path):
     from stable_baselines3 import PPO
 

@@ -35,11 +35,16 @@ contactgym/Armchair-v0:
 
 contactgym/Brace-v0:
   n_envs: 2
-  # 150 decisions per episode: 100 000 steps are about 670 episodes.
-  n_timesteps: 100000
+  # 150 decisions per episode: 80 000 steps are about 530 episodes.
+  n_timesteps: 80000
   env_kwargs: {physics: mujoco}
   normalize: {norm_obs: true, norm_reward: false}
-  policy: MlpPolicy
+  # The prior (initial logits, ids as in BraceEnv): mostly wait (its deterministic
+  # start is never-reach), reach with both hands to the wall ahead rather than one,
+  # a side wall with its near hand, seldom release, recover when leaning. With
+  # uniform logits a pilot's deterministic evaluations still fell within 3 s after
+  # 66 000 steps.
+  policy: MaskablePriorMlpPolicy
   n_steps: 512
   batch_size: 128
   n_epochs: 10
@@ -47,4 +52,7 @@ contactgym/Brace-v0:
   gae_lambda: 0.95
   learning_rate: 0.0003
   ent_coef: 0.01
-  policy_kwargs: {net_arch: [64, 64]}
+  policy_kwargs:
+    net_arch: [64, 64]
+    #              wait  ahead L, R, both  left L, R, both  right L, R, both  release L, R  recover
+    action_prior: [3.5,  -2.0, -2.0, 0.5,  -0.5, -2.0, -2.0,  -2.0, -0.5, -2.0,  -2.0, -2.0,   1.5]

@@ -10,7 +10,8 @@ hardly ever sees an episode in which waiting throughout pays, or a catch that
 is held. A prior (the bias of
 the action head set to ``action_prior``) that mostly waits, reaches with both
 hands rather than one and seldom releases lets PPO see both outcomes; training
-moves the bias like any other weight.
+moves the bias like any other weight. ``MaskablePriorMlpPolicy`` is the same
+for ``MaskablePPO``, whose mask removes the invalid actions from the prior.
 """
 
 from __future__ import annotations
@@ -20,16 +21,19 @@ from collections.abc import Sequence
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 
-class PriorMlpPolicy(ActorCriticPolicy):
-    """``MlpPolicy`` with the initial action logits ``action_prior`` (one per
-    action of a ``Discrete`` space; ``None``: uniform, as ``MlpPolicy``).
+class _ActionPrior:
+    """The initial action logits ``action_prior`` (one per action of a
+    ``Discrete`` space; ``None``: uniform, as ``MlpPolicy``), mixed into an
+    actor-critic policy class before it.
 
     The initial probabilities are ``softmax(action_prior)`` for every
     observation, up to the action head's small initial weights (orthogonal,
-    gain 0.01, on the last hidden layer's outputs, each in [-1, 1]).
+    gain 0.01, on the last hidden layer's outputs, each in [-1, 1]). Under an
+    action mask (``MaskablePPO``) they are the softmax over the valid actions.
     """
 
     def __init__(self, observation_space, action_space, lr_schedule, *args, action_prior: Sequence[float] | None = None, **kwargs):
@@ -40,7 +44,7 @@ class PriorMlpPolicy(ActorCriticPolicy):
             if prior.shape != (int(action_space.n),) or not np.all(np.isfinite(prior)):
                 raise ValueError(f"action_prior must be {int(action_space.n)} finite logits, got {list(action_prior)}")
             action_prior = [float(x) for x in prior]
-        # Set before ActorCriticPolicy.__init__, which builds the network (_build).
+        # Set before the policy's __init__, which builds the network (_build).
         self.action_prior = action_prior
         super().__init__(observation_space, action_space, lr_schedule, *args, **kwargs)
 
@@ -56,5 +60,14 @@ class PriorMlpPolicy(ActorCriticPolicy):
         return data
 
 
+class PriorMlpPolicy(_ActionPrior, ActorCriticPolicy):
+    """``MlpPolicy`` (PPO, A2C) with the initial action logits ``action_prior``."""
+
+
+class MaskablePriorMlpPolicy(_ActionPrior, MaskableActorCriticPolicy):
+    """``MlpPolicy`` of ``MaskablePPO`` (sb3-contrib) with the initial action
+    logits ``action_prior``; the mask removes the invalid actions from them."""
+
+
 #: The names the hyperparameter files may use beside SB3's own ("MlpPolicy", ...).
-POLICIES = {"PriorMlpPolicy": PriorMlpPolicy}
+POLICIES = {"PriorMlpPolicy": PriorMlpPolicy, "MaskablePriorMlpPolicy": MaskablePriorMlpPolicy}
