@@ -12,10 +12,11 @@
 # (MUJOCO_DYNAMIC_LINK_DIR); test binaries find it through LD_LIBRARY_PATH, the Python
 # extension through its rpath.
 #
-# Helper targets: venv, build, bench, clean. Everything Python lives in .venv;
-# dependencies come from PyPI. Stamp files in .venv/.stamps record what has been
-# installed, so a second run does not reinstall (they are redone when
-# pyproject.toml changes). Cargo builds into target/ (or $CARGO_TARGET_DIR).
+# Helper targets: seeds (train and evaluate over training seeds), venv, build, bench,
+# clean. Everything Python lives in .venv; dependencies come from PyPI. Stamp files
+# in .venv/.stamps record what has been installed, so a second run does not
+# reinstall (they are redone when pyproject.toml changes). Cargo builds into target/
+# (or $CARGO_TARGET_DIR).
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -47,11 +48,13 @@ export LD_LIBRARY_PATH := $(MUJOCO_LIB)$(if $(LD_LIBRARY_PATH),:$(LD_LIBRARY_PAT
 
 BENCH_SECONDS ?= 1.0
 
-.PHONY: help run test venv mujoco-lib build bench clean
+.PHONY: help run test seeds venv mujoco-lib build bench clean
 
 help:
 	@echo "make run    set up .venv, build the extension (release), train + evaluate PPO on WallReach-v0"
 	@echo "make test   set up .venv with test deps, build, cargo test --workspace, pytest"
+	@echo "make seeds ENV=Brace-v0 [ALGO=maskable_ppo SEEDS='0 1 2' PHYSICS=mujoco EPISODES=100]"
+	@echo "           train on each seed, evaluate them and the baselines, draw the learning curves"
 	@echo "make venv | build | bench [BENCH_SECONDS=s] | clean"
 
 # ---------------------------------------------------------------- environment
@@ -105,6 +108,23 @@ run: build
 	$(PY) agents/train.py --algo ppo --env contactgym/WallReach-v0
 	$(PY) agents/evaluate.py --env contactgym/WallReach-v0 --model runs/latest/model.zip \
 	    --episodes $(EPISODES) --physics rapier,mujoco --out runs/latest/eval.json
+
+# ---------------------------------------------------------------- seeds
+# Train ALGO on ENV once per training seed of SEEDS, one after the other
+# (runs/<ALGO>_<ENV>_s<seed>; the budget is agents/hyperparams/<ALGO>.yml's), then
+# evaluate the trained agents and the baselines on EPISODES held-out seeds on PHYSICS
+# (the IQM over the seeds and its interval; runs/<ALGO>_<ENV>_seeds.json) and draw
+# the learning curves (runs/<ALGO>_<ENV>_learning_curve.png).
+ENV     ?= WallReach-v0
+ALGO    ?= maskable_ppo
+SEEDS   ?= 0 1 2
+PHYSICS ?= mujoco
+RUN      = $(ALGO)_$(ENV)
+seeds: build
+	for s in $(SEEDS); do $(PY) agents/train.py --algo $(ALGO) --env contactgym/$(ENV) --seed $$s --name $(RUN)_s$$s; done
+	$(PY) agents/evaluate.py --env contactgym/$(ENV) --algo $(ALGO) --model 'runs/$(RUN)_s{seed}/model.zip' \
+	    --seeds $(SEEDS) --episodes $(EPISODES) --physics $(PHYSICS) --out runs/$(RUN)_seeds.json
+	$(VENV)/bin/contactgym curves '$(ALGO)=runs/$(RUN)_s{seed}' --seeds $(SEEDS) --out runs/$(RUN)_learning_curve.png
 
 bench: build
 	$(VENV)/bin/contactgym bench --seconds $(BENCH_SECONDS)

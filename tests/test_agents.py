@@ -74,6 +74,26 @@ def test_evaluation_report(tmp_path):
     assert "never_reach" in evaluation.format_table(report)
 
 
+def test_summary_reports_the_seconds_with_a_hand_in_contact():
+    """``hand_seconds`` (Brace-v0's info) is averaged over the episodes; an
+    environment that does not report it gives ``None``, and the table's column
+    then shows for the agents that have it only."""
+    def outcome(hand_seconds):
+        return dict(seed=0, success=True, fall=False, ret=1.0, length=10, contacts=1, hand_seconds=hand_seconds)
+
+    braced = evaluation.summarize([outcome(1.5), outcome(0.0), outcome(3.0)])
+    assert braced["hand_seconds"] == pytest.approx(1.5, abs=1e-12)
+    assert evaluation.summarize([outcome(None), outcome(None)])["hand_seconds"] is None
+    assert evaluation.summarize([outcome(2.0), outcome(None)])["hand_seconds"] is None
+    free = evaluation.summarize([outcome(None)])
+    report = {"env_id": "e", "episodes": 3, "seeds": [0, 1, 2], "physics": ["mujoco"],
+              "agents": {"a": {**braced, "by_physics": {"mujoco": braced}}, "b": {**free, "by_physics": {"mujoco": free}}}}
+    head, row_a, row_b = evaluation.format_table(report).splitlines()[1:]
+    assert head.split()[-2:] == ["hand", "s"]
+    assert row_a.split()[-1] == "1.50" and row_b.split()[-1] == "-"
+    assert "hand s" not in evaluation.format_table({**report, "agents": {"b": report["agents"]["b"]}})
+
+
 def test_evaluate_script_writes_the_report(tmp_path):
     """``agents/evaluate.py`` is the package's evaluation behind the same options."""
     import subprocess

@@ -35,8 +35,9 @@ contactgym/Armchair-v0:
 
 contactgym/Brace-v0:
   n_envs: 2
-  # 150 decisions per episode: 80 000 steps are about 530 episodes.
-  n_timesteps: 80000
+  # 150 decisions per episode: 60 000 steps are about 400 episodes (about an hour
+  # per seed when three seeds share the 2-core machine).
+  n_timesteps: 60000
   env_kwargs: {physics: mujoco}
   normalize: {norm_obs: true, norm_reward: false}
   # The prior (initial logits, ids as in BraceEnv): mostly wait (its deterministic

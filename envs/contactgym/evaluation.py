@@ -20,7 +20,9 @@ Every agent plays the same ``--episodes`` episodes, seeded ``HELD_OUT_SEED + i``
 ``--physics`` (sim-to-sim: an agent trained on one engine evaluated on both). The
 JSON report (``--out``) is ``{"env_id", "episodes", "seeds", "physics", "agents":
 {name: {"success_rate", "ci95" (Wilson score interval), "mean_return", "falls",
-"contacts_used" (contacts made per episode, mean), "mean_length", "by_physics":
+"contacts_used" (contacts made per episode, mean), "hand_seconds" (seconds per episode
+with a hand in contact, mean; ``None`` where the environment does not report it, as
+Brace-v0 does), "mean_length", "by_physics":
 {engine: the same}}}, "outcomes": {engine: {name: [success per seed]}},
 "agreement": {name: fraction of seeds with the same outcome on both engines}}``
 (the top-level figures are the first engine's; ``agreement`` only with two
@@ -133,6 +135,7 @@ def play(env, policy, seed: int) -> dict:
     return dict(
         seed=seed, success=bool(info.get("success", False)), fall=info.get("fall") is not None, ret=total, length=steps,
         contacts=int(info.get("contacts_made", sum(info.get("touches", {}).values()))),
+        hand_seconds=info.get("hand_seconds"),
     )
 
 
@@ -185,6 +188,13 @@ def run_episodes(
         return list(tqdm(pool.imap(_play_one, jobs, chunksize=1), **bar))
 
 
+def _mean_of_reported(values: list) -> float | None:
+    """The mean of ``values``, or ``None`` if an episode did not report it."""
+    if not values or any(v is None for v in values):
+        return None
+    return sum(values) / len(values)
+
+
 def summarize(outcomes: list[dict]) -> dict:
     n = len(outcomes)
     s = sum(o["success"] for o in outcomes)
@@ -195,6 +205,7 @@ def summarize(outcomes: list[dict]) -> dict:
         mean_return=sum(o["ret"] for o in outcomes) / n if n else 0.0,
         falls=sum(o["fall"] for o in outcomes),
         contacts_used=sum(o["contacts"] for o in outcomes) / n if n else 0.0,
+        hand_seconds=_mean_of_reported([o.get("hand_seconds") for o in outcomes]),
         mean_length=sum(o["length"] for o in outcomes) / n if n else 0.0,
     )
 
@@ -204,6 +215,9 @@ def format_table(report: dict) -> str:
     rows = [f"{report['env_id']}: {report['episodes']} held-out episodes (seeds {report['seeds'][0]}..{report['seeds'][-1]}), "
             f"physics: {', '.join(engines)}"]
     head = f"{'agent':<20} {'physics':<8} {'success':>8} {'95% CI':>15} {'return':>8} {'falls':>6} {'contacts':>9} {'length':>7}"
+    hands = any(a["by_physics"][e].get("hand_seconds") is not None for a in report["agents"].values() for e in engines)
+    if hands:
+        head += f" {'hand s':>7}"
     if len(engines) > 1:
         head += f" {'same outcome':>13}"
     rows.append(head)
@@ -213,6 +227,9 @@ def format_table(report: dict) -> str:
             ci = f"[{r['ci95'][0]:.2f}, {r['ci95'][1]:.2f}]"
             row = (f"{name:<20} {engine:<8} {r['success_rate']:>8.2f} {ci:>15} {r['mean_return']:>8.2f} {r['falls']:>6d} "
                    f"{r['contacts_used']:>9.2f} {r['mean_length']:>7.1f}")
+            if hands:
+                h = r.get("hand_seconds")
+                row += f" {h:>7.2f}" if h is not None else f" {'-':>7}"
             if len(engines) > 1 and engine == engines[0]:
                 row += f" {report['agreement'][name]:>13.2f}"
             rows.append(row)

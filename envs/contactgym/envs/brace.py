@@ -54,13 +54,14 @@ class BraceEnv(ContactEnv):
     A table at hip height ahead was tried as a fourth surface and left out: falling
     forward, the chest lands on it before the hands.
 
-    **Status**: no trained agent yet. On the 100 held-out seeds (MuJoCo) never
-    reaching stands 0.57 of the episodes, brace-and-hold 0.22 and the capture-point
-    rule 0.28: they reach late (the capture point leaves the support some 0.3 s
-    after the push) and give up the CoM task on the way. A probe outside the package
-    that knew each push (both hands to the wall ahead at the first decision after a
-    forward push above 40 N s, ``recover`` 1 s later) stands 0.77 (README, "Brace-v0,
-    where it stands").
+    **Status**: open. On the 100 held-out seeds (MuJoCo) never reaching stands 0.57
+    of the episodes, brace-and-hold 0.22 and the capture-point rule 0.28: they reach
+    late (the capture point leaves the support some 0.3 s after the push) and give
+    up the CoM task on the way. A probe outside the package that knew each push
+    (both hands to the wall ahead at the first decision after a forward push above
+    40 N s, ``recover`` 1 s later) stands 0.77. MaskablePPO (60 000 steps, three
+    training seeds) learns to wait: 0.56, 0.57, 0.57, the outcomes of never-reach
+    (README, "Brace-v0, where it stands").
 
     **Actions** (``Discrete(13)``); invalid ones are masked by :meth:`action_masks`
     (and are a wait). One id per (wall, hands) pair rather than a ``MultiDiscrete``
