@@ -35,8 +35,8 @@ contactgym/Armchair-v0:
 
 contactgym/Brace-v0:
   n_envs: 2
-  # 150 decisions per episode: 60 000 steps are about 400 episodes (about an hour
-  # per seed when three seeds share the 2-core machine).
+  # 150 decisions per episode: 60 000 steps are about 400 episodes (45 min per seed
+  # with three seeds side by side on the 2-core machine, README).
   n_timesteps: 60000
   env_kwargs: {physics: mujoco}
   normalize: {norm_obs: true, norm_reward: false}

@@ -21,8 +21,8 @@ Every agent plays the same ``--episodes`` episodes, seeded ``HELD_OUT_SEED + i``
 JSON report (``--out``) is ``{"env_id", "episodes", "seeds", "physics", "agents":
 {name: {"success_rate", "ci95" (Wilson score interval), "mean_return", "falls",
 "contacts_used" (contacts made per episode, mean), "hand_seconds" (seconds per episode
-with a hand in contact, mean; ``None`` where the environment does not report it, as
-Brace-v0 does), "mean_length", "by_physics":
+with a hand in contact, mean, from the episode's ``info``, which Brace-v0 fills;
+``None`` for the environments that do not), "mean_length", "by_physics":
 {engine: the same}}}, "outcomes": {engine: {name: [success per seed]}},
 "agreement": {name: fraction of seeds with the same outcome on both engines}}``
 (the top-level figures are the first engine's; ``agreement`` only with two
